@@ -1,0 +1,29 @@
+# One GoogleTest executable per module; every test carries a type label (unit, integration, cluster)
+# and a module label, and a timeout so a hang fails instead of stalling CI.
+add_library(citylod_test_support INTERFACE)
+target_include_directories(citylod_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(citylod_test_support INTERFACE
+    CITYLOD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    CITYLOD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+    CITYLOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+function(citylod_add_test_exe name dir labels)
+    file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+    if(NOT sources)
+        return()
+    endif()
+    add_executable(${name} ${sources})
+    target_link_libraries(${name} PRIVATE citylod_test_support GTest::gtest GTest::gtest_main ${ARGN})
+    citylod_set_warnings(${name})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}" TIMEOUT 300)
+endfunction()
+
+citylod_add_test_exe(core_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/core "unit;core"
+    citylod::core citylod::synth TBB::tbb)
+if(NOT CITYLOD_CORE_ONLY)
+    citylod_add_test_exe(config_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/config "unit;config" citylod::config)
+    citylod_add_test_exe(tiler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/tiler "unit;tiler" citylod::tiler)
+    citylod_add_test_exe(scheduler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/scheduler "unit;scheduler"
+        citylod::scheduler)
+    add_subdirectory(integration)
+endif()

@@ -1,0 +1,12 @@
+#pragma once
+// One function per subcommand; each lives in cmd_<name>.cpp.
+
+#include <CLI/CLI.hpp>
+
+namespace citylod::cli
+{
+
+void add_info_command(CLI::App& app);
+void add_convert_command(CLI::App& app);
+
+}  // namespace citylod::cli

@@ -1,0 +1,80 @@
+// citylod: feature-preserving simplification of city meshes into georeferenced building LODs.
+
+#include <cstdlib>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "cli.h"
+#include "commands.h"
+
+namespace
+{
+
+void setup_logging(int verbosity, bool quiet)
+{
+    // Everything goes to stderr so stdout stays clean for --json output.
+    auto logger = spdlog::stderr_color_mt("citylod");
+    logger->set_pattern("citylod: %^%l%$: %v");
+    if (quiet)
+    {
+        logger->set_level(spdlog::level::err);
+    }
+    else if (verbosity >= 2)
+    {
+        logger->set_level(spdlog::level::trace);
+    }
+    else if (verbosity == 1)
+    {
+        logger->set_level(spdlog::level::debug);
+    }
+    else
+    {
+        logger->set_level(spdlog::level::info);
+    }
+    spdlog::set_default_logger(logger);
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    CLI::App app{"citylod: turns dense, noisy city meshes into compact building models that keep their "
+                 "planar facades, roofs and sharp creases (Li & Nan 2021)."};
+    app.set_version_flag("--version", std::string("citylod ") + CITYLOD_VERSION + " (" + CITYLOD_GIT_HASH + ")");
+    app.require_subcommand(1);
+    int verbosity = 0;
+    bool quiet = false;
+    app.add_flag("-v,--verbose", verbosity, "More log output (repeat for trace)");
+    app.add_flag("-q,--quiet", quiet, "Only errors");
+    app.parse_complete_callback([&] { setup_logging(verbosity, quiet); });
+
+    citylod::cli::add_info_command(app);
+    citylod::cli::add_convert_command(app);
+
+    try
+    {
+        app.parse(argc, argv);
+    }
+    catch (const CLI::Success& success)
+    {
+        return app.exit(success);
+    }
+    catch (const CLI::ParseError& error)
+    {
+        app.exit(error);
+        return citylod::cli::kExitUsage;
+    }
+    catch (const citylod::cli::ExitRequest& request)
+    {
+        return request.code;
+    }
+    catch (const std::exception& error)
+    {
+        spdlog::error("{}", error.what());
+        return citylod::cli::kExitFailure;
+    }
+    return citylod::cli::kExitOk;
+}
