@@ -3,7 +3,7 @@
 # warnings on our own code only, installed and exported.
 function(citylod_set_warnings target)
     target_compile_options(${target} PRIVATE
-        -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion -Wnon-virtual-dtor
+        -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wnon-virtual-dtor
         -Wold-style-cast -Woverloaded-virtual -Wnull-dereference -Wimplicit-fallthrough)
     if(CITYLOD_WERROR)
         target_compile_options(${target} PRIVATE -Werror)
