@@ -1,1 +1,9 @@
-
+# End-to-end tests of the citylod executable: exit codes, one-line errors, no partial outputs.
+file(GLOB INTEGRATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(integration_tests ${INTEGRATION_SOURCES})
+target_link_libraries(integration_tests PRIVATE citylod_test_support citylod::core citylod::synth
+                      nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(integration_tests PRIVATE CITYLOD_EXE="$<TARGET_FILE:citylod>")
+add_dependencies(integration_tests citylod)
+citylod_set_warnings(integration_tests)
+gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration;cli" TIMEOUT 600)

@@ -8,5 +8,6 @@ namespace citylod::cli
 
 void add_info_command(CLI::App& app);
 void add_convert_command(CLI::App& app);
+void add_simplify_command(CLI::App& app);
 
 }  // namespace citylod::cli

@@ -41,9 +41,11 @@ void setup_logging(int verbosity, bool quiet)
 
 int main(int argc, char** argv)
 {
-    CLI::App app{"citylod: turns dense, noisy city meshes into compact building models that keep their "
-                 "planar facades, roofs and sharp creases (Li & Nan 2021)."};
-    app.set_version_flag("--version", std::string("citylod ") + CITYLOD_VERSION + " (" + CITYLOD_GIT_HASH + ")");
+    CLI::App app{
+        "citylod: turns dense, noisy city meshes into compact building models that keep their "
+        "planar facades, roofs and sharp creases (Li & Nan 2021)."};
+    app.set_version_flag("--version",
+                         std::string("citylod ") + CITYLOD_VERSION + " (" + CITYLOD_GIT_HASH + ")");
     app.require_subcommand(1);
     int verbosity = 0;
     bool quiet = false;
@@ -53,6 +55,7 @@ int main(int argc, char** argv)
 
     citylod::cli::add_info_command(app);
     citylod::cli::add_convert_command(app);
+    citylod::cli::add_simplify_command(app);
 
     try
     {

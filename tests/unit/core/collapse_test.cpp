@@ -1,0 +1,302 @@
+#include "citylod/core/collapse.h"
+
+#include <numbers>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "citylod/core/simplify.h"
+#include "citylod/synth/building.h"
+
+#include "mesh_checks.h"
+
+namespace citylod
+{
+namespace
+{
+
+using synth::Shape;
+using testing::SurfaceDistance;
+
+// Each true plane is still present when some output faces lie on it: their normals within 5 degrees
+// and their centroids within half a mean edge of it, covering at least a quarter of its area.
+std::size_t planes_present(const Mesh& mesh, const synth::SyntheticBuilding& truth)
+{
+    std::size_t present = 0;
+    for (const auto& plane : truth.planes)
+    {
+        double area = 0.0;
+        for (auto f : mesh.faces())
+        {
+            const Vec3d n = mesh.calc_face_normal(f);
+            const Vec3d c = mesh.calc_face_centroid(f);
+            if (OpenMesh::dot(n, plane.plane.normal) > std::cos(5.0 * std::numbers::pi / 180.0) &&
+                std::abs(plane.plane.signed_distance(c)) < 0.5 * truth.mean_edge_length_m)
+            {
+                area += mesh.calc_face_area(f);
+            }
+        }
+        present += area >= 0.25 * plane.area_m2 ? 1U : 0U;
+    }
+    return present;
+}
+
+double mean_symmetric_error(const Mesh& result, const Mesh& truth)
+{
+    const SurfaceDistance to_truth(truth);
+    const SurfaceDistance to_result(result);
+    double sum_a = 0.0;
+    const auto samples_a = testing::surface_samples(result);
+    for (const Vec3d& p : samples_a)
+    {
+        sum_a += to_truth(p);
+    }
+    double sum_b = 0.0;
+    const auto samples_b = testing::surface_samples(truth, 1);
+    for (const Vec3d& p : samples_b)
+    {
+        sum_b += to_result(p);
+    }
+    return 0.5 * (sum_a / static_cast<double>(samples_a.size()) +
+                  sum_b / static_cast<double>(samples_b.size()));
+}
+
+TEST(Simplify, NoisyGableHouseToTwicePlanesKeepsEveryPlane)
+{
+    const auto house =
+        synth::make_building({.shape = Shape::gable, .edge_length_m = 0.6, .noise_ratio = 0.2});
+    Mesh mesh = house.noisy;
+    const auto report = simplify(mesh);
+    ASSERT_TRUE(report.ok()) << report.status.detail;
+    EXPECT_EQ(report->planes, house.planes.size());
+    EXPECT_LE(mesh.n_vertices(), 2 * house.planes.size() + 8);
+    EXPECT_EQ(testing::validity_problem(mesh), "");
+    EXPECT_EQ(planes_present(mesh, house), house.planes.size());
+    const SurfaceDistance to_truth(house.clean);
+    for (auto v : mesh.vertices())
+    {
+        EXPECT_LT(to_truth(mesh.point(v)), 0.5 * house.mean_edge_length_m) << "vertex " << v.idx();
+    }
+    EXPECT_GT(testing::signed_volume(mesh), 0.9 * testing::signed_volume(house.clean));
+}
+
+TEST(Simplify, HierarchicalQuadricBeatsGarlandHeckbert)
+{
+    // The paper's central claim (Table 3, Fig. 14) on its own engine: same filtering, same target.
+    const auto house =
+        synth::make_building({.shape = Shape::hip, .edge_length_m = 0.6, .noise_ratio = 0.2});
+    Mesh ours = house.noisy;
+    Mesh gh = house.noisy;
+    const auto a = simplify(ours);
+    ASSERT_TRUE(a.ok());
+    SimplifyParams gh_params;
+    gh_params.collapse.metric = QuadricMetric::garland_heckbert;
+    gh_params.collapse.target_vertices = a->collapse.target_vertices;
+    const auto b = simplify(gh, gh_params);
+    ASSERT_TRUE(b.ok());
+    EXPECT_LE(ours.n_vertices(), gh.n_vertices() + 2);
+    const double error_ours = mean_symmetric_error(ours, house.clean);
+    const double error_gh = mean_symmetric_error(gh, house.clean);
+    EXPECT_LT(error_ours, error_gh) << "ours " << error_ours << " m, gh " << error_gh << " m";
+}
+
+TEST(Simplify, VertexTargetIsAnUpperBound)
+{
+    const auto house =
+        synth::make_building({.shape = Shape::l_shape, .edge_length_m = 0.6, .noise_ratio = 0.1});
+    for (std::size_t target : {400U, 120U, 40U})
+    {
+        Mesh mesh = house.noisy;
+        SimplifyParams params;
+        params.collapse.target_vertices = target;
+        const auto report = simplify(mesh, params);
+        ASSERT_TRUE(report.ok());
+        EXPECT_LE(mesh.n_vertices(), target);
+        EXPECT_EQ(testing::validity_problem(mesh), "");
+    }
+}
+
+TEST(Simplify, LodChainIsTakenInOnePassFromFineToCoarse)
+{
+    const auto house =
+        synth::make_building({.shape = Shape::dormers, .edge_length_m = 0.5, .noise_ratio = 0.1});
+    Mesh mesh = house.noisy;
+    std::vector<LodTarget> lods;
+    std::string error;
+    ASSERT_TRUE(parse_lod_targets("0.5,0.1,auto", lods, error)) << error;
+    const auto report = simplify(mesh, {}, lods);
+    ASSERT_TRUE(report.ok());
+    ASSERT_EQ(report->collapse.lods.size(), 3U);
+    const std::size_t n = house.noisy.n_vertices();
+    EXPECT_LE(report->collapse.lods[0].mesh.n_vertices(), (n + 1) / 2);
+    EXPECT_LE(report->collapse.lods[1].mesh.n_vertices(), (n + 9) / 10);
+    EXPECT_GT(report->collapse.lods[0].mesh.n_vertices(),
+              report->collapse.lods[1].mesh.n_vertices());
+    EXPECT_GE(report->collapse.lods[1].mesh.n_vertices(),
+              report->collapse.lods[2].mesh.n_vertices());
+    for (const auto& lod : report->collapse.lods)
+    {
+        EXPECT_TRUE(lod.reached);
+        EXPECT_EQ(lod.face_region.size(), lod.mesh.n_faces());
+        EXPECT_EQ(testing::validity_problem(lod.mesh), "");
+    }
+    EXPECT_EQ(mesh.n_vertices(), report->collapse.lods[2].mesh.n_vertices());
+}
+
+TEST(Simplify, ParseLodTargetsRejectsGarbage)
+{
+    std::vector<LodTarget> lods;
+    std::string error;
+    EXPECT_FALSE(parse_lod_targets("0.5,,auto", lods, error));
+    EXPECT_FALSE(parse_lod_targets("-1", lods, error));
+    EXPECT_FALSE(parse_lod_targets("12.5", lods, error));
+    EXPECT_FALSE(parse_lod_targets("fine", lods, error));
+    ASSERT_TRUE(parse_lod_targets("300,0.25", lods, error));
+    EXPECT_EQ(lods[0].kind, LodTarget::Kind::vertices);
+    EXPECT_EQ(lods[1].kind, LodTarget::Kind::ratio);
+}
+
+Mesh plane_with_hole(double edge_m)
+{
+    Mesh mesh =
+        synth::make_building({.shape = Shape::plane, .edge_length_m = edge_m, .noise_ratio = 0.0})
+            .clean;
+    for (auto f : mesh.faces())
+    {
+        const Vec3d c = mesh.calc_face_centroid(f);
+        if ((c - Vec3d(5, 5, 0)).norm() < 2.0)
+        {
+            mesh.delete_face(f, true);
+        }
+    }
+    mesh.garbage_collection();
+    return mesh;
+}
+
+TEST(Collapse, HolesStayAndLockedBorderDoesNotMove)
+{
+    Mesh mesh = plane_with_hole(0.4);
+    ASSERT_EQ(testing::boundary_loop_count(mesh), 2U);
+    std::vector<Vec3d> border_before;
+    for (auto v : mesh.vertices())
+    {
+        if (mesh.is_boundary(v))
+        {
+            border_before.push_back(mesh.point(v));
+        }
+    }
+    SimplifyParams params;
+    params.collapse.lock_boundary = true;
+    params.collapse.target_ratio = 0.05;
+    const auto report = simplify(mesh, params);
+    ASSERT_TRUE(report.ok());
+    EXPECT_EQ(testing::boundary_loop_count(mesh), 2U);
+    EXPECT_EQ(testing::validity_problem(mesh), "");
+    std::vector<Vec3d> border_after;
+    for (auto v : mesh.vertices())
+    {
+        if (mesh.is_boundary(v))
+        {
+            border_after.push_back(mesh.point(v));
+        }
+    }
+    ASSERT_EQ(border_after.size(), border_before.size());
+    const auto by_coordinates = [](const Vec3d& a, const Vec3d& b)
+    { return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3); };
+    std::sort(border_before.begin(), border_before.end(), by_coordinates);
+    std::sort(border_after.begin(), border_after.end(), by_coordinates);
+    for (std::size_t i = 0; i < border_before.size(); ++i)
+    {
+        EXPECT_LT((border_before[i] - border_after[i]).norm(), 1e-6);
+    }
+    EXPECT_LT(mesh.n_vertices(), border_before.size() + 40);
+}
+
+TEST(Collapse, HoleKeepsItsShapeWithoutLocking)
+{
+    Mesh mesh = plane_with_hole(0.4);
+    SimplifyParams params;
+    params.collapse.target_ratio = 0.1;
+    const auto report = simplify(mesh, params);
+    ASSERT_TRUE(report.ok());
+    EXPECT_EQ(testing::boundary_loop_count(mesh), 2U);
+    EXPECT_EQ(testing::validity_problem(mesh), "");
+    // Border quadrics keep the border vertices on the original outline.
+    for (auto v : mesh.vertices())
+    {
+        if (!mesh.is_boundary(v))
+        {
+            continue;
+        }
+        const Vec3d p = mesh.point(v);
+        const double to_square =
+            std::min({std::abs(p[0]), std::abs(p[0] - 10), std::abs(p[1]), std::abs(p[1] - 10)});
+        const double to_hole = std::abs((p - Vec3d(5, 5, 0)).norm() - 2.0);
+        EXPECT_LT(std::min(to_square, to_hole), 0.3) << p;
+    }
+}
+
+TEST(Collapse, ResultDoesNotDependOnThreadCount)
+{
+    const auto house =
+        synth::make_building({.shape = Shape::gable, .edge_length_m = 0.5, .noise_ratio = 0.3});
+    Mesh one = house.noisy;
+    Mesh two = house.noisy;
+    {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+        ASSERT_TRUE(simplify(one).ok());
+    }
+    {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+        ASSERT_TRUE(simplify(two).ok());
+    }
+    ASSERT_EQ(one.n_vertices(), two.n_vertices());
+    ASSERT_EQ(one.n_faces(), two.n_faces());
+    for (auto v : one.vertices())
+    {
+        EXPECT_EQ(one.point(v), two.point(v));
+    }
+}
+
+TEST(Collapse, RejectsMismatchedStructureAndBadParams)
+{
+    Mesh mesh = synth::make_building({.shape = Shape::flat, .edge_length_m = 1.0}).clean;
+    Structure structure;
+    EXPECT_EQ(collapse(mesh, structure).status.code, Errc::bad_params);
+    structure.face_region.assign(mesh.n_faces(), -1);
+    CollapseParams params;
+    params.target_ratio = 2.0;
+    EXPECT_EQ(collapse(mesh, structure, params).status.code, Errc::bad_params);
+    const std::vector<std::uint8_t> locks(3, 1);
+    EXPECT_EQ(collapse(mesh, structure, {}, locks).status.code, Errc::bad_params);
+}
+
+class SimplifyShapes : public ::testing::TestWithParam<Shape>
+{
+};
+
+TEST_P(SimplifyShapes, OutputIsValidAndCloseToTheTruth)
+{
+    const auto b =
+        synth::make_building({.shape = GetParam(), .edge_length_m = 0.6, .noise_ratio = 0.2});
+    Mesh mesh = b.noisy;
+    SimplifyParams params;
+    params.collapse.target_ratio =
+        GetParam() == Shape::torus || GetParam() == Shape::dome ? 0.1 : 0.0;
+    const auto report = simplify(mesh, params);
+    ASSERT_TRUE(report.ok()) << report.status.detail;
+    EXPECT_EQ(testing::validity_problem(mesh), "");
+    EXPECT_LT(mesh.n_vertices(), b.noisy.n_vertices() / 5);
+    const double error = mean_symmetric_error(mesh, b.clean);
+    EXPECT_LT(error, 0.5 * b.mean_edge_length_m) << to_string(GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, SimplifyShapes,
+                         ::testing::Values(Shape::flat, Shape::gable, Shape::hip, Shape::l_shape,
+                                           Shape::dormers, Shape::tower, Shape::dome, Shape::block,
+                                           Shape::torus),
+                         [](const auto& param_info)
+                         { return std::string(synth::to_string(param_info.param)); });
+
+}  // namespace
+}  // namespace citylod
