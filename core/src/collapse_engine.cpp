@@ -14,6 +14,8 @@ namespace
 
 // Planes closer than this to parallel have no usable intersection (about 3 degrees).
 constexpr double kMinSinAngle = 0.05;
+// Below this quality a triangle counts as degenerate (its area is lost in rounding at city scale).
+constexpr double kMinQuality = 1e-4;
 
 double triangle_quality(const Vec3d& a, const Vec3d& b, const Vec3d& c)
 {
@@ -53,9 +55,10 @@ CollapseEngine::CollapseEngine(Mesh& mesh, const Structure& structure, const Col
         static_cast<std::size_t>(std::count(locked_.begin(), locked_.end(), 1));
 
     mesh_.add_property(region_of_, "citylod:collapse_region");
+    face_region_.assign(structure_.face_region.begin(), structure_.face_region.end());
     for (auto f : mesh_.faces())
     {
-        mesh_.property(region_of_, f) = structure_.face_region[static_cast<std::size_t>(f.idx())];
+        mesh_.property(region_of_, f) = face_region_[static_cast<std::size_t>(f.idx())];
     }
     mean_edge_m_ = mean_edge_length(mesh_);
     region_tolerance_m_ = params_.region_tolerance_ratio * mean_edge_m_;
@@ -160,9 +163,14 @@ void CollapseEngine::build_quadrics()
 
 void CollapseEngine::vertex_regions(VertexHandle v, std::vector<int>& regions) const
 {
-    for (auto f : mesh_.vf_range(v))
+    for (auto h : mesh_.voh_range(v))
     {
-        const int r = mesh_.property(region_of_, f);
+        const FaceHandle f = mesh_.face_handle(h);
+        if (!f.is_valid())
+        {
+            continue;
+        }
+        const int r = face_region_[static_cast<std::size_t>(f.idx())];
         if (r >= 0 && std::find(regions.begin(), regions.end(), r) == regions.end())
         {
             regions.push_back(r);
@@ -207,12 +215,26 @@ CollapseEngine::Candidate CollapseEngine::evaluate(EdgeHandle e)
         options[count++] = (pi + pj) * 0.5;
     }
 
+    // Region sets of both endpoints and their union (a vertex touches few regions: linear scans
+    // win).
+    std::vector<int>& regions_i = regions_scratch_i_;
+    std::vector<int>& regions_j = regions_scratch_j_;
     std::vector<int>& regions = regions_scratch_;
+    regions_i.clear();
+    regions_j.clear();
     regions.clear();
     if (use_structure_ && !relax_regions_)
     {
-        vertex_regions(vi, regions);
-        vertex_regions(vj, regions);
+        vertex_regions(vi, regions_i);
+        vertex_regions(vj, regions_j);
+        regions = regions_i;
+        for (int r : regions_j)
+        {
+            if (std::find(regions.begin(), regions.end(), r) == regions.end())
+            {
+                regions.push_back(r);
+            }
+        }
     }
     // Contour and corner positions: a collapse touching two regions prefers their intersection
     // line, three or more their corner point (when close to the edge).
@@ -251,16 +273,15 @@ CollapseEngine::Candidate CollapseEngine::evaluate(EdgeHandle e)
         const Plane& plane = structure_.regions[static_cast<std::size_t>(regions[k])].plane;
         double own = 0.0;
         bool any = false;
-        for (VertexHandle v : {vi, vj})
+        if (std::find(regions_i.begin(), regions_i.end(), regions[k]) != regions_i.end())
         {
-            std::vector<int>& mine = regions_scratch2_;
-            mine.clear();
-            vertex_regions(v, mine);
-            if (std::find(mine.begin(), mine.end(), regions[k]) != mine.end())
-            {
-                own = std::max(own, std::abs(plane.signed_distance(mesh_.point(v))));
-                any = true;
-            }
+            own = std::abs(plane.signed_distance(pi));
+            any = true;
+        }
+        if (std::find(regions_j.begin(), regions_j.end(), regions[k]) != regions_j.end())
+        {
+            own = std::max(own, std::abs(plane.signed_distance(pj)));
+            any = true;
         }
         allowed[k] = any ? own + region_tolerance_m_ : region_tolerance_m_;
     }
@@ -295,6 +316,7 @@ void CollapseEngine::push(EdgeHandle e)
     ++stamps_[ei];
     refused_[ei] = 0;
     const Candidate candidate = evaluate(e);
+    ++report_.evaluations;
     if (!candidate.valid)
     {
         const HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
@@ -306,52 +328,67 @@ void CollapseEngine::push(EdgeHandle e)
         {
             ++report_.rejected.region;
         }
-        refused_[ei] = 1;
+        defer(e);
         return;
     }
     placement_[ei] = candidate.position;
     heap_.push(HeapEntry{candidate.cost, e.idx(), stamps_[ei]});
 }
 
-bool CollapseEngine::faces_stay_valid(HalfedgeHandle h, const Vec3d& p) const
+CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec3d& p) const
 {
+    // Every surviving face around from or to is (moved, a, b) with a, b its other corners in order;
+    // it becomes (p, a, b). The two faces of the edge vanish but count for the quality before.
     const VertexHandle from = mesh_.from_vertex_handle(h);
     const VertexHandle to = mesh_.to_vertex_handle(h);
     const FaceHandle fl = mesh_.face_handle(h);
     const FaceHandle fr = mesh_.face_handle(mesh_.opposite_halfedge_handle(h));
+    const bool check_quality = params_.min_triangle_quality > 0.0;
+    double worst_before = 1.0;
+    double worst_after = 1.0;
     for (VertexHandle moved : {from, to})
     {
-        for (auto f : mesh_.vf_range(moved))
+        const Vec3d m = mesh_.point(moved);
+        for (auto g : mesh_.voh_range(moved))
         {
+            const FaceHandle f = mesh_.face_handle(g);
+            if (!f.is_valid())
+            {
+                continue;
+            }
+            const Vec3d& a = mesh_.point(mesh_.to_vertex_handle(g));
+            const Vec3d& b = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(g)));
+            if (check_quality)
+            {
+                worst_before = std::min(worst_before, triangle_quality(m, a, b));
+            }
             if (f == fl || f == fr)
             {
                 continue;
             }
-            Vec3d before[3];
-            Vec3d after[3];
-            int k = 0;
-            for (auto v : mesh_.fv_range(f))
-            {
-                before[k] = mesh_.point(v);
-                after[k] = (v == from || v == to) ? p : before[k];
-                ++k;
-            }
-            const Vec3d n_before = OpenMesh::cross(before[1] - before[0], before[2] - before[0]);
-            const Vec3d n_after = OpenMesh::cross(after[1] - after[0], after[2] - after[0]);
+            const Vec3d n_before = OpenMesh::cross(a - m, b - m);
+            const Vec3d n_after = OpenMesh::cross(a - p, b - p);
             const double len_before = n_before.norm();
             const double len_after = n_after.norm();
-            if (!(len_after > 0.0))
+            // Near-degenerate results are refused whatever the neighbourhood had before.
+            if (!(len_after > 0.0) || triangle_quality(p, a, b) < kMinQuality ||
+                (len_before > 0.0 && OpenMesh::dot(n_before, n_after) <
+                                         cos_max_normal_change_ * len_before * len_after))
             {
-                return false;
+                return Validity::flip;
             }
-            if (len_before > 0.0 &&
-                OpenMesh::dot(n_before, n_after) < cos_max_normal_change_ * len_before * len_after)
+            if (check_quality)
             {
-                return false;
+                worst_after = std::min(worst_after, triangle_quality(p, a, b));
             }
         }
     }
-    return true;
+    // A sliver is refused unless the neighbourhood already had one as bad.
+    if (check_quality && worst_after < params_.min_triangle_quality && worst_after < worst_before)
+    {
+        return Validity::sliver;
+    }
+    return Validity::ok;
 }
 
 HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p)
@@ -377,47 +414,16 @@ HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p)
             return HalfedgeHandle();
         }
     }
-    if (!faces_stay_valid(h, p))
+    switch (faces_after(h, p))
     {
-        ++report_.rejected.flip;
-        return HalfedgeHandle();
-    }
-    if (params_.min_triangle_quality > 0.0)
-    {
-        // Refuse a collapse that creates a sliver, unless the neighbourhood already had one as bad.
-        const VertexHandle from = mesh_.from_vertex_handle(h);
-        const VertexHandle to = mesh_.to_vertex_handle(h);
-        const FaceHandle fl = mesh_.face_handle(h);
-        const FaceHandle fr = mesh_.face_handle(mesh_.opposite_halfedge_handle(h));
-        double worst_before = 1.0;
-        double worst_after = 1.0;
-        for (VertexHandle moved : {from, to})
-        {
-            for (auto f : mesh_.vf_range(moved))
-            {
-                Vec3d before[3];
-                Vec3d after[3];
-                int k = 0;
-                for (auto v : mesh_.fv_range(f))
-                {
-                    before[k] = mesh_.point(v);
-                    after[k] = (v == from || v == to) ? p : before[k];
-                    ++k;
-                }
-                worst_before =
-                    std::min(worst_before, triangle_quality(before[0], before[1], before[2]));
-                if (f != fl && f != fr)
-                {
-                    worst_after =
-                        std::min(worst_after, triangle_quality(after[0], after[1], after[2]));
-                }
-            }
-        }
-        if (worst_after < params_.min_triangle_quality && worst_after < worst_before)
-        {
+        case Validity::ok:
+            break;
+        case Validity::flip:
+            ++report_.rejected.flip;
+            return HalfedgeHandle();
+        case Validity::sliver:
             ++report_.rejected.quality;
             return HalfedgeHandle();
-        }
     }
     return h;
 }
@@ -441,16 +447,15 @@ void CollapseEngine::apply(HalfedgeHandle h, const Vec3d& p, double error_m)
     {
         push(e);
     }
-    // Edges around the neighbours may have been refused because of faces that just changed.
-    for (auto n : mesh_.vv_range(to))
+}
+
+void CollapseEngine::defer(EdgeHandle e)
+{
+    const auto ei = static_cast<std::size_t>(e.idx());
+    if (refused_[ei] == 0)
     {
-        for (auto e : mesh_.ve_range(n))
-        {
-            if (refused_[static_cast<std::size_t>(e.idx())] != 0)
-            {
-                push(e);
-            }
-        }
+        refused_[ei] = 1;
+        deferred_.push_back(e.idx());
     }
 }
 
@@ -627,6 +632,7 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
         {
             const HeapEntry top = heap_.top();
             heap_.pop();
+            ++report_.heap_pops;
             const EdgeHandle e(top.edge);
             const auto ei = static_cast<std::size_t>(top.edge);
             if (mesh_.status(e).deleted() || top.stamp != stamps_[ei])
@@ -637,7 +643,7 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
             const HalfedgeHandle h = check(e, p);
             if (!h.is_valid())
             {
-                refused_[ei] = 1;
+                defer(e);
                 continue;
             }
             const Quadric q =
@@ -648,13 +654,41 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
             take_due_snapshots();
         }
     };
-    drain();
+    // Refused collapses wait for the next round: once the heap runs dry they are evaluated again
+    // with their updated cost, as long as the previous round changed the mesh. Re-queuing them
+    // after every neighbouring collapse instead makes flat regions (where every cost is ~0) thrash.
+    const auto rounds = [&]
+    {
+        drain();
+        std::size_t collapses_before = report_.collapses;
+        while (!done() && !deferred_.empty())
+        {
+            std::vector<int> retry;
+            retry.swap(deferred_);
+            for (int index : retry)
+            {
+                const EdgeHandle e(index);
+                if (!mesh_.status(e).deleted() && refused_[static_cast<std::size_t>(index)] != 0)
+                {
+                    push(e);
+                }
+            }
+            drain();
+            if (report_.collapses == collapses_before)
+            {
+                break;
+            }
+            collapses_before = report_.collapses;
+        }
+    };
+    rounds();
     // An explicit target is a promise ("at most N vertices whenever validity allows"): when only
     // the region constraints stand in the way, go on without them. The quadrics still prefer the
     // planes.
     if (!done() && use_structure_ && (target_vertices_ > 0 || target_faces_ > 0))
     {
         relax_regions_ = true;
+        deferred_.clear();
         for (auto e : mesh_.edges())
         {
             if (!mesh_.status(e).deleted())
@@ -662,7 +696,7 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
                 push(e);
             }
         }
-        drain();
+        rounds();
     }
     // Targets the collapse could not reach still get their LOD: the coarsest mesh it could make.
     while (next_snapshot < snapshots.size())

@@ -59,10 +59,17 @@ private:
     void vertex_regions(VertexHandle v, std::vector<int>& regions) const;
     [[nodiscard]] Candidate evaluate(EdgeHandle e);
     void push(EdgeHandle e);
+    void defer(EdgeHandle e);
     // Returns the halfedge to collapse (its to-vertex survives) or an invalid handle, counting the
     // refusal.
     [[nodiscard]] HalfedgeHandle check(EdgeHandle e, const Vec3d& p);
-    [[nodiscard]] bool faces_stay_valid(HalfedgeHandle h, const Vec3d& p) const;
+    enum class Validity
+    {
+        ok,
+        flip,
+        sliver,
+    };
+    [[nodiscard]] Validity faces_after(HalfedgeHandle h, const Vec3d& p) const;
     void apply(HalfedgeHandle h, const Vec3d& p, double error_m);
     [[nodiscard]] bool reached(std::size_t target) const;
     [[nodiscard]] LodSnapshot snapshot(std::size_t target, bool was_reached);
@@ -76,10 +83,12 @@ private:
     std::vector<std::uint8_t> locked_;
     std::vector<Quadric> quadrics_;
     std::vector<std::uint32_t> stamps_;
-    std::vector<std::uint8_t> refused_;
+    std::vector<std::uint8_t> refused_;  // 1 while the edge waits in deferred_
+    std::vector<int> deferred_;
     std::vector<Vec3d> placement_;
     std::priority_queue<HeapEntry, std::vector<HeapEntry>, std::greater<>> heap_;
-    OpenMesh::FPropHandleT<int> region_of_;
+    OpenMesh::FPropHandleT<int> region_of_;  // travels with snapshots and garbage collection
+    std::vector<int> face_region_;           // the same, flat, for the hot loop
     double mean_edge_m_ = 0.0;
     double region_tolerance_m_ = 0.0;
     double cos_max_normal_change_ = 0.0;
@@ -90,7 +99,8 @@ private:
     double max_error_m_ = 0.0;
     CollapseReport report_;
     mutable std::vector<int> regions_scratch_;
-    mutable std::vector<int> regions_scratch2_;
+    std::vector<int> regions_scratch_i_;
+    std::vector<int> regions_scratch_j_;
 };
 
 }  // namespace citylod::detail

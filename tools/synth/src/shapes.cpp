@@ -279,6 +279,11 @@ CoarseModel make_dome()
     add_disk(m, Vec3d(0, 0, 0), radius, segments, m.add_plane(), kDown);
     const auto on_sphere = [&](int ring, int i)
     {
+        if (ring == rings)
+        {
+            return centre +
+                   Vec3d(0, 0, radius);  // exact pole: every ring-top triangle must share it
+        }
         const double polar =
             0.5 * std::numbers::pi * static_cast<double>(ring) / rings;  // elevation
         const double azimuth = 2.0 * std::numbers::pi * (i % segments) / segments;

@@ -97,6 +97,8 @@ struct CollapseReport
     double max_error_m =
         0.0;  //!< largest quadric error (RMS plane distance) of an applied collapse
     CollapseRejections rejected;
+    std::size_t evaluations = 0;  //!< candidate placements computed (cost counters, always on)
+    std::size_t heap_pops = 0;
     std::vector<std::int32_t> face_region;  //!< per output face: source region, -1 = ungrouped
     std::vector<LodSnapshot> lods;          //!< one per snapshot target, coarsest last
     double seconds = 0.0;
