@@ -29,7 +29,7 @@ test: build
 
 test-asan: bootstrap
 	cmake --preset asan -DCITYLOD_WERROR=$(WERROR) $(CMAKE_FLAGS)
-	cmake --build --preset asan -j $(JOBS)
+	cmake --build --preset asan -j $(JOBS) --target unit_tests
 	ctest --preset asan -j $(JOBS)
 
 format:

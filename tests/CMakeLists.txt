@@ -7,6 +7,9 @@ target_compile_definitions(citylod_test_support INTERFACE
     CITYLOD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     CITYLOD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# `unit_tests` builds every unit-test executable (the sanitizer run builds only these).
+add_custom_target(unit_tests)
+
 function(citylod_add_test_exe name dir labels)
     file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
     if(NOT sources)
@@ -16,13 +19,15 @@ function(citylod_add_test_exe name dir labels)
     target_link_libraries(${name} PRIVATE citylod_test_support GTest::gtest GTest::gtest_main ${ARGN})
     citylod_set_warnings(${name})
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}" TIMEOUT 300)
+    add_dependencies(unit_tests ${name})
 endfunction()
 
 citylod_add_test_exe(core_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/core "unit;core"
     citylod::core citylod::synth TBB::tbb)
 if(NOT CITYLOD_CORE_ONLY)
     citylod_add_test_exe(config_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/config "unit;config" citylod::config)
-    citylod_add_test_exe(tiler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/tiler "unit;tiler" citylod::tiler)
+    citylod_add_test_exe(tiler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/tiler "unit;tiler" citylod::tiler
+        citylod::synth)
     citylod_add_test_exe(scheduler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/scheduler "unit;scheduler"
         citylod::scheduler)
     add_subdirectory(integration)

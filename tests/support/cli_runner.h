@@ -61,6 +61,7 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
     out << text;
 }
 
+#ifdef CITYLOD_EXE
 inline CommandResult run_command(const std::string& arguments, const TempDir& scratch)
 {
     const auto out_path = scratch / "stdout.txt";
@@ -76,6 +77,7 @@ inline CommandResult run_command(const std::string& arguments, const TempDir& sc
     std::filesystem::remove(err_path);
     return result;
 }
+#endif
 
 inline std::size_t line_count(const std::string& text)
 {
