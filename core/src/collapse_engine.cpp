@@ -313,7 +313,6 @@ CollapseEngine::Candidate CollapseEngine::evaluate(EdgeHandle e)
 void CollapseEngine::push(EdgeHandle e)
 {
     const auto ei = static_cast<std::size_t>(e.idx());
-    ++stamps_[ei];
     refused_[ei] = 0;
     const Candidate candidate = evaluate(e);
     ++report_.evaluations;
@@ -328,11 +327,12 @@ void CollapseEngine::push(EdgeHandle e)
         {
             ++report_.rejected.region;
         }
+        heap_.remove(static_cast<std::uint32_t>(ei));
         defer(e);
         return;
     }
     placement_[ei] = candidate.position;
-    heap_.push(HeapEntry{candidate.cost, e.idx(), stamps_[ei]});
+    heap_.set(static_cast<std::uint32_t>(ei), candidate.cost);
 }
 
 CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec3d& p) const
@@ -597,7 +597,7 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
 {
     max_error_m_ = params_.max_error_m;
     build_quadrics();
-    stamps_.assign(mesh_.n_edges(), 0);
+    heap_.reset(mesh_.n_edges());
     refused_.assign(mesh_.n_edges(), 0);
     placement_.assign(mesh_.n_edges(), Vec3d(0, 0, 0));
     for (auto e : mesh_.edges())
@@ -630,14 +630,12 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
     {
         while (!heap_.empty() && !done())
         {
-            const HeapEntry top = heap_.top();
-            heap_.pop();
+            const auto ei = static_cast<std::size_t>(heap_.pop());
             ++report_.heap_pops;
-            const EdgeHandle e(top.edge);
-            const auto ei = static_cast<std::size_t>(top.edge);
-            if (mesh_.status(e).deleted() || top.stamp != stamps_[ei])
+            const EdgeHandle e(static_cast<int>(ei));
+            if (mesh_.status(e).deleted())
             {
-                continue;  // stale: the edge changed or vanished after this entry was pushed
+                continue;  // merged away by a neighbouring collapse
             }
             const Vec3d p = placement_[ei];
             const HalfedgeHandle h = check(e, p);

@@ -2,12 +2,12 @@
 // The edge-collapse engine behind citylod::collapse(): quadrics, candidates, checks and the heap.
 
 #include <cstdint>
-#include <queue>
 #include <span>
 #include <vector>
 
 #include "citylod/core/collapse.h"
 
+#include "detail/indexed_heap.h"
 #include "detail/quadric.h"
 
 namespace citylod::detail
@@ -38,17 +38,6 @@ private:
         Vec3d position;
         double cost = 0.0;
         bool valid = false;  // false: no placement satisfies the region constraints
-    };
-
-    struct HeapEntry
-    {
-        double cost;
-        int edge;
-        std::uint32_t stamp;
-        bool operator>(const HeapEntry& other) const
-        {
-            return cost > other.cost || (cost == other.cost && edge > other.edge);
-        }
     };
 
     void build_quadrics();
@@ -82,11 +71,10 @@ private:
     bool relax_regions_ = false;
     std::vector<std::uint8_t> locked_;
     std::vector<Quadric> quadrics_;
-    std::vector<std::uint32_t> stamps_;
     std::vector<std::uint8_t> refused_;  // 1 while the edge waits in deferred_
     std::vector<int> deferred_;
     std::vector<Vec3d> placement_;
-    std::priority_queue<HeapEntry, std::vector<HeapEntry>, std::greater<>> heap_;
+    IndexedHeap heap_;
     OpenMesh::FPropHandleT<int> region_of_;  // travels with snapshots and garbage collection
     std::vector<int> face_region_;           // the same, flat, for the hot loop
     double mean_edge_m_ = 0.0;

@@ -283,6 +283,12 @@ TEST_P(SimplifyShapes, OutputIsValidAndCloseToTheTruth)
     SimplifyParams params;
     params.collapse.target_ratio =
         GetParam() == Shape::torus || GetParam() == Shape::dome ? 0.1 : 0.0;
+    if (GetParam() == Shape::block)
+    {
+        // A row of houses on a ground plane has more corners than 2 x planes vertices can hold (the
+        // paper's target suits single buildings); 4 x planes does.
+        params.collapse.target_vertices = 4 * b.planes.size();
+    }
     const auto report = simplify(mesh, params);
     ASSERT_TRUE(report.ok()) << report.status.detail;
     EXPECT_EQ(testing::validity_problem(mesh), "");
