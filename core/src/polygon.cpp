@@ -17,8 +17,8 @@ double cross2(const Vec2& o, const Vec2& a, const Vec2& b)
 
 bool inside_triangle(const Vec2& p, const Vec2& a, const Vec2& b, const Vec2& c)
 {
-    // Points on the ear's boundary count as inside: a reflex vertex touching the diagonal blocks the ear,
-    // which keeps polygons with collinear runs from producing overlapping triangles.
+    // Points on the ear's boundary count as inside: a reflex vertex touching the diagonal blocks
+    // the ear, which keeps polygons with collinear runs from producing overlapping triangles.
     return cross2(a, b, p) >= 0.0 && cross2(b, c, p) >= 0.0 && cross2(c, a, p) >= 0.0;
 }
 
@@ -54,8 +54,8 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_polygon(std::span<const Ve
         return triangles;
     }
 
-    // Project onto the plane orthogonal to the dominant axis of the Newell normal, flipping so the loop
-    // is counter-clockwise in 2D; the output keeps the input orientation.
+    // Project onto the plane orthogonal to the dominant axis of the Newell normal, flipping so the
+    // loop is counter-clockwise in 2D; the output keeps the input orientation.
     const Vec3d normal = newell_normal(loop);
     int axis = 2;
     if (std::abs(normal[0]) >= std::abs(normal[1]) && std::abs(normal[0]) >= std::abs(normal[2]))

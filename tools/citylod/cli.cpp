@@ -30,7 +30,8 @@ bool ThreadOption::apply()
 
 int report_failure(const Status& status)
 {
-    spdlog::error("{}", status.detail.empty() ? std::string(to_string(status.code)) : status.detail);
+    spdlog::error("{}",
+                  status.detail.empty() ? std::string(to_string(status.code)) : status.detail);
     return kExitFailure;
 }
 

@@ -7,6 +7,7 @@
 
 #include "citylod/core/io.h"
 #include "citylod/tiler/components.h"
+
 #include "cli.h"
 #include "commands.h"
 
@@ -15,7 +16,10 @@ namespace citylod::cli
 namespace
 {
 
-nlohmann::json vec_json(const Vec3d& v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
+nlohmann::json vec_json(const Vec3d& v)
+{
+    return nlohmann::json::array({v[0], v[1], v[2]});
+}
 
 nlohmann::json report_json(const LoadReport& r)
 {
@@ -51,7 +55,8 @@ int run_info(InfoOptions& options)
     {
         return kExitUsage;
     }
-    auto loaded = read_mesh(options.path, ReadOptions{.weld_tolerance_m = options.weld_tolerance_m});
+    auto loaded =
+        read_mesh(options.path, ReadOptions{.weld_tolerance_m = options.weld_tolerance_m});
     if (!loaded)
     {
         return report_failure(loaded.status);
@@ -94,7 +99,8 @@ int run_info(InfoOptions& options)
               << "components      " << components << "\n"
               << "boundary edges  " << boundary_edges << "\n"
               << "origin          " << info["origin"].dump() << "\n"
-              << "bbox            " << info["bbox_min"].dump() << " .. " << info["bbox_max"].dump() << "\n"
+              << "bbox            " << info["bbox_min"].dump() << " .. " << info["bbox_max"].dump()
+              << "\n"
               << "mean edge       " << info["mean_edge_length"].get<double>() << "\n"
               << "load report     " << report_json(r).dump() << "\n";
     return kExitOk;
@@ -105,18 +111,22 @@ int run_info(InfoOptions& options)
 void add_info_command(CLI::App& app)
 {
     auto options = std::make_shared<InfoOptions>();
-    CLI::App* command = app.add_subcommand("info", "Counts, bounding box, origin, components, borders and load repairs");
+    CLI::App* command = app.add_subcommand(
+        "info", "Counts, bounding box, origin, components, borders and load repairs");
     command->add_option("MESH", options->path, "Mesh file (OBJ, PLY, OFF, STL)")->required();
     command->add_flag("--json", options->json, "Machine-readable output on stdout");
-    command->add_option("--weld-tolerance", options->weld_tolerance_m, "Weld vertices closer than this (m)");
+    command->add_option("--weld-tolerance", options->weld_tolerance_m,
+                        "Weld vertices closer than this (m)");
     options->threads.add_to(*command);
-    command->callback([options] {
-        const int code = run_info(*options);
-        if (code != kExitOk)
+    command->callback(
+        [options]
         {
-            throw ExitRequest{code};
-        }
-    });
+            const int code = run_info(*options);
+            if (code != kExitOk)
+            {
+                throw ExitRequest{code};
+            }
+        });
 }
 
 }  // namespace citylod::cli

@@ -8,6 +8,8 @@ namespace citylod::cli
 
 void add_info_command(CLI::App& app);
 void add_convert_command(CLI::App& app);
+void add_filter_command(CLI::App& app);
+void add_segment_command(CLI::App& app);
 void add_simplify_command(CLI::App& app);
 
 }  // namespace citylod::cli

@@ -55,6 +55,8 @@ int main(int argc, char** argv)
 
     citylod::cli::add_info_command(app);
     citylod::cli::add_convert_command(app);
+    citylod::cli::add_filter_command(app);
+    citylod::cli::add_segment_command(app);
     citylod::cli::add_simplify_command(app);
 
     try

@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include "citylod/core/polygon.h"
+
+#include <gtest/gtest.h>
 
 namespace citylod
 {
@@ -15,7 +15,8 @@ double triangle_area(const std::vector<Vec3d>& loop, const std::array<std::uint3
 TEST(TriangulatePolygon, LShapedFootprintKeepsAreaAndOrientation)
 {
     // An L-shaped (non-convex) wall, as a facade polygon in the x-z plane.
-    const std::vector<Vec3d> loop = {{0, 0, 0}, {10, 0, 0}, {10, 0, 8}, {4, 0, 8}, {4, 0, 5}, {0, 0, 5}};
+    const std::vector<Vec3d> loop = {{0, 0, 0}, {10, 0, 0}, {10, 0, 8},
+                                     {4, 0, 8}, {4, 0, 5},  {0, 0, 5}};
     const auto triangles = triangulate_polygon(loop);
     ASSERT_EQ(triangles.size(), loop.size() - 2);
     double area = 0.0;
@@ -47,7 +48,8 @@ TEST(TriangulatePolygon, ClockwiseLoopKeepsItsOrientation)
 TEST(TriangulatePolygon, CollinearRunProducesNoOverlap)
 {
     // A rectangle with extra vertices along one side: the area must be exact (no overlapping fans).
-    const std::vector<Vec3d> loop = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {3, 1, 0}, {0, 1, 0}};
+    const std::vector<Vec3d> loop = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0},
+                                     {3, 0, 0}, {3, 1, 0}, {0, 1, 0}};
     const auto triangles = triangulate_polygon(loop);
     ASSERT_EQ(triangles.size(), 4U);
     double area = 0.0;

@@ -51,9 +51,16 @@ struct PolygonSoup
 
 struct ReadOptions
 {
-    double weld_tolerance_m = 0.0;  //!< 0 welds exactly equal positions only; > 0 also near ones
-    bool recentre = true;           //!< store points relative to the bbox centre rounded to the metre
+    //! 0 welds exactly equal positions only; > 0 also vertices closer than this (chains of near
+    //! vertices merge transitively, into the lowest index of the chain).
+    double weld_tolerance_m = 0.0;
+    //! Store points relative to the bbox centre of the referenced vertices rounded to the metre, so
+    //! UTM/RD-sized coordinates keep full precision in the algorithms; false keeps the origin at 0.
+    bool recentre = true;
 };
+
+//! bad_params when weld_tolerance_m is negative or not finite.
+[[nodiscard]] Status validate(const ReadOptions& options);
 
 //! What the reader found and repaired; every repair is counted, nothing is dropped silently.
 struct LoadReport
@@ -64,16 +71,30 @@ struct LoadReport
     std::size_t welded_vertices = 0;           //!< vertices merged into an equal (or near) one
     std::size_t polygons_triangulated = 0;     //!< faces with more than 3 corners
     std::size_t repeated_corners_removed = 0;  //!< consecutive equal corners inside a polygon
-    std::size_t degenerate_faces = 0;          //!< zero-area triangles dropped
-    std::size_t duplicate_faces = 0;           //!< faces with the same corner set as an earlier one, dropped
-    std::size_t faces_flipped = 0;             //!< flipped for a consistent orientation of their component
-    std::size_t non_manifold_edges = 0;        //!< edges with more than two faces, split
-    std::size_t non_manifold_vertices = 0;     //!< vertices whose faces form several fans, split
+    //! Dropped: zero-area triangles, triangles with a repeated corner and polygons left with fewer
+    //! than 3 distinct corners.
+    std::size_t degenerate_faces = 0;
+    std::size_t duplicate_faces = 0;  //!< faces with the same corner set as an earlier one, dropped
+    std::size_t faces_flipped = 0;    //!< flipped for a consistent orientation of their component
+    //! Edges with more than two faces: the first consistently oriented pair (in face order) stays
+    //! connected, the other faces are cut off the edge by vertex splits.
+    std::size_t non_manifold_edges = 0;
+    //! Edges whose two faces cannot be oriented consistently (Moebius-like strips), cut apart.
+    std::size_t non_orientable_edges = 0;
+    //! Vertices whose faces formed several fans (bowties, and the ends of cut edges), one copy per
+    //! fan.
+    std::size_t non_manifold_vertices = 0;
     std::size_t vertices_added_by_split = 0;
-    std::size_t unreferenced_vertices = 0;     //!< dropped
-    std::size_t materials = 0;                 //!< OBJ usemtl names seen (ignored)
-    bool had_texcoords = false;                //!< ignored: citylod outputs carry no texture
-    bool had_normals = false;                  //!< ignored: normals are recomputed
+    std::size_t unreferenced_vertices = 0;  //!< dropped
+    //! Faces OpenMesh still refused (should not happen): added with their own vertex copies.
+    std::size_t faces_detached = 0;
+    std::size_t materials = 0;  //!< distinct OBJ usemtl names seen (ignored)
+    std::size_t groups = 0;     //!< OBJ o/g statements seen (ignored)
+    std::size_t ignored_statements =
+        0;  //!< other OBJ statements (mtllib, s, l, unknown ...), ignored
+    std::size_t ignored_elements = 0;  //!< PLY records of elements other than vertex and face
+    bool had_texcoords = false;        //!< ignored: citylod outputs carry no texture
+    bool had_normals = false;          //!< ignored: normals are recomputed
 };
 
 struct LoadedMesh
@@ -82,15 +103,30 @@ struct LoadedMesh
     LoadReport report;
 };
 
-//! \return the mesh, or parse_error / io_error / unknown_format / empty_mesh / invalid_geometry with
-//! a detail line "<file>[:<line>]: <problem>".
-[[nodiscard]] Result<LoadedMesh> read_mesh(const std::filesystem::path& path, const ReadOptions& options = {});
+//! Reads, cleans up and repairs a mesh; never throws.
+//! \return the mesh (face f has a unit normal; nothing dropped silently, see LoadReport), or
+//! - io_error: missing, unreadable or a directory;
+//! - unknown_format: the extension names no supported format;
+//! - parse_error: malformed, truncated, garbage, bad or out-of-range indices, faces with < 3
+//! corners;
+//! - invalid_geometry: NaN or infinite coordinates;
+//! - empty_mesh: an empty file, or no face (left after dropping degenerate and duplicate ones);
+//! - bad_params: see validate(ReadOptions);
+//! with one detail line "<file>:<line>: <problem>" (text formats) or "<file>: <element>:
+//! <problem>".
+[[nodiscard]] Result<LoadedMesh> read_mesh(const std::filesystem::path& path,
+                                           const ReadOptions& options = {});
 
 //! Same as read_mesh for bytes in memory (fuzzing, archives); \p name is used in messages.
 [[nodiscard]] Result<LoadedMesh> read_mesh_from_memory(std::string_view bytes, MeshFormat format,
-                                                       std::string_view name, const ReadOptions& options = {});
+                                                       std::string_view name,
+                                                       const ReadOptions& options = {});
 
-//! Builds the cleaned triangle mesh from a polygon soup (the common back end of all readers).
+//! Builds the cleaned triangle mesh from a polygon soup (the common back end of all readers), in
+//! this order: weld (exact, then near), drop repeated consecutive corners, triangulate polygons,
+//! drop degenerate then duplicate faces, orient each component, split non-manifold edges and
+//! vertices, drop unreferenced vertices. Vertex and face order follow the soup's (split copies
+//! appended), so a clean soup comes back index for index.
 [[nodiscard]] Result<LoadedMesh> build_mesh(const PolygonSoup& soup, std::string_view name,
                                             const ReadOptions& options = {});
 
@@ -98,15 +134,22 @@ struct WriteOptions
 {
     MeshFormat format = MeshFormat::unknown;  //!< unknown: from the file extension
     bool binary = true;                       //!< PLY only
-    std::span<const std::int32_t> face_region;              //!< optional per-face "region" (PLY)
-    std::span<const std::array<std::uint8_t, 3>> face_color;  //!< optional per-face colour (PLY)
+    //! Optional per-face "region" (PLY only), indexed by FaceHandle::idx(): size must be n_faces().
+    std::span<const std::int32_t> face_region = {};
+    //! Optional per-face red/green/blue (PLY only), indexed like face_region.
+    std::span<const std::array<std::uint8_t, 3>> face_color = {};
 };
 
-//! Writes world coordinates (points + mesh_origin). PLY writes doubles; OBJ and OFF write 17 significant
-//! digits, so a round trip is exact.
-[[nodiscard]] Status write_mesh(const Mesh& mesh, const std::filesystem::path& path, const WriteOptions& options = {});
+//! Writes world coordinates (points + mesh_origin) of the non-deleted elements. PLY writes doubles;
+//! OBJ and OFF write 17 significant digits, so a round trip is exact.
+//! \return unknown_format (no writer for the format: OBJ, PLY and OFF only), bad_params (per-face
+//! arrays of the wrong size) or io_error naming the path; on failure no file is left behind.
+[[nodiscard]] Status write_mesh(const Mesh& mesh, const std::filesystem::path& path,
+                                const WriteOptions& options = {});
 
-//! Writes \p bytes to \p path through a temporary file in the same folder and a rename.
+//! Writes \p bytes to \p path through a temporary file in the same folder and a rename, so \p path
+//! holds either its old content or all of \p bytes. \return io_error naming the path on failure,
+//! with the temporary file removed.
 [[nodiscard]] Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
 }  // namespace citylod

@@ -3,6 +3,10 @@
 //! Stage 2: planar structure extraction (Li & Nan 2021, section 3.2, Algorithm 1): region growing
 //! on the filtered normals, the region adjacency graph, small-region reassignment (eq. 6),
 //! coplanar merging, least-squares planes and contour edges.
+//!
+//! All length and area thresholds default to 0 = automatic: they are scaled from the mesh's mean
+//! edge length e and bounding-box diagonal D, so a 10 m shed and a 200 m tower need no tuning.
+//! The values actually used are reported in SegmentStats. See docs/segment.md for the rules.
 
 #include <cstdint>
 #include <span>
@@ -15,58 +19,130 @@
 namespace citylod
 {
 
+//! Order in which region growing picks its seeds.
+enum class SeedOrder
+{
+    flatness,    //!< flattest faces first (smallest normal deviation from their edge neighbours),
+                 //!< ties by index
+    face_index,  //!< by face index, as Algorithm 1's A.front()
+};
+
+[[nodiscard]] const char* to_string(SeedOrder order);
+
 struct SegmentParams
 {
-    double angle_tolerance_deg = 15.0;  //!< region growing tolerance; the paper's experiments use 15 deg
-    // Thresholds below are 0 = automatic (scaled from the mesh); the values used land in SegmentStats.
-    double min_region_area_m2 = 0.0;    //!< regions smaller than this are reassigned (eq. 6)
-    double fit_threshold_m = 0.0;       //!< mean vertex-plane distance allowed for a reassignment
-    double merge_angle_deg = 0.0;       //!< adjacent regions within this angle ...
-    double merge_offset_m = 0.0;        //!< ... and this offset are merged
-    bool project_contours = true;       //!< move contour vertices onto plane intersection lines / corners
+    //! Region growing tolerance (Algorithm 1, step 8): a face joins a region when its normal is
+    //! within this angle of the region's running area-weighted mean normal. Paper section 4: 15
+    //! deg.
+    double angle_tolerance_deg = 15.0;
+    // Thresholds below are 0 = automatic (scaled from the mesh); the values used land in
+    // SegmentStats.
+    //! Regions smaller than this are reassigned or left ungrouped (eq. 6). The paper gives no
+    //! value; automatic: min(2 e^2, 2e-3 D^2).
+    double min_region_area_m2 = 0.0;
+    //! Regions narrower than this are treated like small ones: strips one or two faces wide along
+    //! creases, where filtering leaves faces with in-between normals. Width = sqrt(12 lambda_2),
+    //! lambda_2 the middle eigenvalue of the region's area covariance (exact for a rectangle).
+    //! Not in the paper; automatic: min(1 e, 0.033 D).
+    double min_region_width_m = 0.0;
+    //! Mean |vertex-plane distance| allowed for a reassignment (eq. 6, divided by the vertex
+    //! count). The paper gives no value; automatic: min(0.5 e, 0.015 D).
+    double fit_threshold_m = 0.0;
+    //! Adjacent regions whose planes are within this angle ... Automatic: 10 deg (chosen by us:
+    //! below the growing tolerance, above the normal noise left after filtering).
+    double merge_angle_deg = 0.0;
+    //! ... and whose faces each stay within this RMS distance of the merged plane are merged.
+    //! Automatic: min(0.25 e, 0.008 D).
+    double merge_offset_m = 0.0;
+    bool merge_coplanar = true;  //!< false skips the coplanar merging step
+    bool project_contours =
+        true;  //!< move contour vertices onto plane intersection lines / corners
+    //! Planes closer than this angle are treated as parallel: no line or corner is formed with
+    //! them (chosen by us: 5 deg; their intersection is too ill-conditioned to snap to).
+    double projection_min_angle_deg = 5.0;
+    //! A contour vertex that would move further than this is left in place. Automatic: 3 e.
+    double max_projection_m = 0.0;
+    SeedOrder seed_order = SeedOrder::flatness;  //!< chosen by us, see docs/segment.md
 };
 
 struct Region
 {
-    Plane plane;           //!< least-squares (area-weighted) plane, unit normal along the faces' normals
+    Plane plane;  //!< least-squares (area-weighted) plane, unit normal along the faces' normals
     double area_m2 = 0.0;
     std::size_t faces = 0;
+    Vec3d centroid{0.0, 0.0, 0.0};  //!< area centroid of the faces (mesh-local coordinates)
+    double rms_m = 0.0;             //!< RMS distance of the faces (as fitted) to the plane
 };
 
 struct SegmentStats
 {
-    std::size_t coarse_regions = 0;     //!< after region growing
-    std::size_t small_regions_reassigned = 0;
-    std::size_t small_regions_ungrouped = 0;
-    std::size_t regions_merged = 0;     //!< coplanar merges
+    std::size_t coarse_regions = 0;  //!< after region growing
+    std::size_t small_regions_reassigned =
+        0;  //!< small or narrow regions moved into a neighbour (eq. 6)
+    std::size_t small_regions_ungrouped =
+        0;                           //!< small or narrow regions whose faces stay ungrouped
+    std::size_t regions_merged = 0;  //!< coplanar merges
+    std::size_t regions = 0;         //!< final planar regions
     std::size_t ungrouped_faces = 0;
     std::size_t contour_edges = 0;
-    std::size_t contour_vertices_projected = 0;
-    std::size_t corner_vertices_projected = 0;
-    // The thresholds actually used (after automatic scaling).
+    std::size_t contour_vertices_projected = 0;  //!< moved onto an intersection line
+    std::size_t corner_vertices_projected = 0;  //!< moved onto an intersection point of >= 3 planes
+    std::size_t projections_skipped_parallel =
+        0;                                    //!< contour vertices whose planes are near-parallel
+    std::size_t projections_skipped_far = 0;  //!< would have moved more than max_projection_m
+    std::size_t projections_reverted = 0;     //!< undone because a face would have flipped
+    // The thresholds actually used (after automatic scaling), and the scales they came from.
     double angle_tolerance_deg = 0.0;
     double min_region_area_m2 = 0.0;
+    double min_region_width_m = 0.0;
     double fit_threshold_m = 0.0;
     double merge_angle_deg = 0.0;
     double merge_offset_m = 0.0;
-    double seconds = 0.0;
+    double max_projection_m = 0.0;
+    double mean_edge_length_m = 0.0;
+    double bbox_diagonal_m = 0.0;
+    double seconds = 0.0;          //!< whole call
+    double grow_seconds = 0.0;     //!< topology arrays and region growing
+    double refine_seconds = 0.0;   //!< region graph, small regions, coplanar merging
+    double fit_seconds = 0.0;      //!< final least-squares planes
+    double contour_seconds = 0.0;  //!< contour edges and vertex projection
 };
 
-//! The planar structure of a mesh. Face and vertex indices are OpenMesh indices of the mesh that was
-//! segmented (no garbage collection in between).
+//! The intersection line of the two planes along a contour edge.
+struct ContourLine
+{
+    std::int32_t region_a = -1;  //!< region_a < region_b
+    std::int32_t region_b = -1;
+    Vec3d point{0.0, 0.0,
+                0.0};  //!< point of the line closest to the edge's midpoint (before projection)
+    Vec3d direction{0.0, 0.0, 0.0};  //!< unit; zero when the planes are near-parallel (no line)
+};
+
+//! The planar structure of a mesh. Face and vertex indices are OpenMesh indices of the mesh that
+//! was segmented (no garbage collection in between). Planes and points are mesh-local (see
+//! mesh_origin()).
 struct Structure
 {
-    std::vector<std::int32_t> face_region;            //!< per face: region index, -1 = ungrouped
-    std::vector<Region> regions;
-    std::vector<std::pair<std::int32_t, std::int32_t>> region_graph;  //!< adjacent pairs (a < b), sorted
-    std::vector<std::uint32_t> contour_edges;         //!< edge indices whose faces are in different regions
+    std::vector<std::int32_t> face_region;  //!< per face: region index, -1 = ungrouped
+    std::vector<Region> regions;            //!< ordered by decreasing area, ties by smallest face
+    std::vector<std::pair<std::int32_t, std::int32_t>>
+        region_graph;  //!< adjacent pairs (a < b), sorted
+    std::vector<std::uint32_t>
+        contour_edges;                       //!< edge indices whose faces are in different regions
+    std::vector<ContourLine> contour_lines;  //!< parallel to contour_edges
     SegmentStats stats;
 };
 
+//! \return bad_params with a reason when a field is out of range (angles in (0, 90) deg, lengths
+//! and areas finite and >= 0).
 [[nodiscard]] Status validate(const SegmentParams& params);
 
-//! Segments \p mesh. \p face_normals are the filtered normals (FilterReport::face_normals); when empty the
-//! current face normals are used. With params.project_contours the mesh's contour vertices are moved.
+//! Segments \p mesh. \p face_normals are the filtered normals (FilterReport::face_normals), indexed
+//! by face; when empty the geometric face normals are used. With params.project_contours the mesh's
+//! contour vertices are moved and its face normals updated. Deterministic whatever the number of
+//! TBB threads.
+//! \return bad_params (invalid params, or face_normals.size() != mesh.n_faces()), empty_mesh (no
+//! face), invalid_geometry (non-finite points, or all edges of zero length).
 [[nodiscard]] Result<Structure> segment(Mesh& mesh, std::span<const Vec3d> face_normals,
                                         const SegmentParams& params = {});
 
