@@ -18,7 +18,8 @@ Result<nlohmann::json> read_json_file(const std::filesystem::path& path)
     const std::string text = buffer.str();
     if (text.find_first_not_of(" \t\r\n") == std::string::npos)
     {
-        return Status::error(Errc::parse_error, path.string() + ": empty file, expected a JSON object");
+        return Status::error(Errc::parse_error,
+                             path.string() + ": empty file, expected a JSON object");
     }
     try
     {
@@ -42,8 +43,9 @@ Result<nlohmann::json> read_json_file(const std::filesystem::path& path)
                 ++column;
             }
         }
-        return Status::error(Errc::parse_error, path.string() + ": line " + std::to_string(line) + ", column " +
-                                                    std::to_string(column) + ": invalid JSON");
+        return Status::error(Errc::parse_error, path.string() + ": line " + std::to_string(line) +
+                                                    ", column " + std::to_string(column) +
+                                                    ": invalid JSON");
     }
 }
 

@@ -593,8 +593,90 @@ std::size_t CollapseEngine::snap_to_structure(Mesh& mesh, OpenMesh::FPropHandleT
     return snapped;
 }
 
+std::size_t CollapseEngine::repair_degenerate_faces()
+{
+    // Needles (one edge much shorter than the others) lose their short edge; caps (three nearly
+    // collinear corners) get their long edge flipped. Both keep the surface where it is. Runs
+    // before the quadrics are built, so they see the repaired mesh.
+    std::size_t repaired = 0;
+    for (int pass = 0; pass < 3; ++pass)
+    {
+        std::size_t this_pass = 0;
+        for (auto f : mesh_.faces())
+        {
+            if (mesh_.status(f).deleted())
+            {
+                continue;
+            }
+            HalfedgeHandle shortest;
+            HalfedgeHandle longest;
+            double short_length = std::numeric_limits<double>::max();
+            double long_length = 0.0;
+            Vec3d corners[3];
+            int k = 0;
+            for (auto h : mesh_.fh_range(f))
+            {
+                corners[k++] = mesh_.point(mesh_.to_vertex_handle(h));
+                const double length = mesh_.calc_edge_length(h);
+                if (length < short_length)
+                {
+                    short_length = length;
+                    shortest = h;
+                }
+                if (length > long_length)
+                {
+                    long_length = length;
+                    longest = h;
+                }
+            }
+            if (triangle_quality(corners[0], corners[1], corners[2]) >= kMinQuality)
+            {
+                continue;
+            }
+            if (short_length < 0.1 * long_length)
+            {
+                const VertexHandle a = mesh_.from_vertex_handle(shortest);
+                const VertexHandle b = mesh_.to_vertex_handle(shortest);
+                if (is_locked(a) && is_locked(b))
+                {
+                    continue;
+                }
+                const Vec3d p = is_locked(a) ? mesh_.point(a) : mesh_.point(b);
+                HalfedgeHandle h =
+                    is_locked(a) ? mesh_.opposite_halfedge_handle(shortest) : shortest;
+                if (mesh_.is_collapse_ok(h) && faces_after(h, p) != Validity::flip)
+                {
+                    const VertexHandle kept = mesh_.to_vertex_handle(h);
+                    const bool boundary_edge = mesh_.is_boundary(mesh_.edge_handle(h));
+                    mesh_.collapse(h);
+                    mesh_.set_point(kept, p);
+                    --vertices_;
+                    faces_ -= boundary_edge ? 1 : 2;
+                    ++this_pass;
+                }
+            }
+            else
+            {
+                const EdgeHandle e = mesh_.edge_handle(longest);
+                if (mesh_.is_flip_ok(e))
+                {
+                    mesh_.flip(e);
+                    ++this_pass;
+                }
+            }
+        }
+        repaired += this_pass;
+        if (this_pass == 0)
+        {
+            break;
+        }
+    }
+    return repaired;
+}
+
 CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertices)
 {
+    report_.degenerate_faces_repaired = repair_degenerate_faces();
     max_error_m_ = params_.max_error_m;
     build_quadrics();
     heap_.reset(mesh_.n_edges());

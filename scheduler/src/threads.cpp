@@ -1,10 +1,10 @@
+#include "citylod/scheduler/threads.h"
+
 #include <charconv>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 #include <thread>
-
-#include "citylod/scheduler/threads.h"
 
 namespace citylod::scheduler
 {
@@ -32,7 +32,8 @@ std::optional<int> resolve_thread_count(std::optional<int> requested, std::strin
         {
             if (error)
             {
-                *error = std::string("SLURM_CPUS_PER_TASK is not a positive integer: '") + slurm + "'";
+                *error =
+                    std::string("SLURM_CPUS_PER_TASK is not a positive integer: '") + slurm + "'";
             }
             return std::nullopt;
         }

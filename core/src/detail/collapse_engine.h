@@ -63,6 +63,7 @@ private:
     [[nodiscard]] bool reached(std::size_t target) const;
     [[nodiscard]] LodSnapshot snapshot(std::size_t target, bool was_reached);
     std::size_t snap_to_structure(Mesh& mesh, OpenMesh::FPropHandleT<int> regions) const;
+    std::size_t repair_degenerate_faces();
 
     Mesh& mesh_;
     const Structure& structure_;

@@ -104,7 +104,7 @@ TEST(BuildMesh, NearWeldMergesChainsIntoTheLowestIndex)
     const Mesh& mesh = loaded->mesh;
     EXPECT_EQ(mesh.n_faces(), 5U);
     EXPECT_EQ(mesh.n_vertices(), 7U);  // 0 1 2 4 6 7 10
-    test::expect_manifold(mesh);
+    io_test::expect_manifold(mesh);
     std::set<std::array<double, 3>> positions;
     for (auto v : mesh.vertices())
     {
@@ -156,7 +156,7 @@ TEST(BuildMesh, DuplicateFacesInEitherOrientationAreCounted)
     EXPECT_EQ(loaded->report.duplicate_faces, 4U);
     EXPECT_EQ(loaded->mesh.n_faces(), 4U);
     EXPECT_NEAR(surface_area(loaded->mesh), 2.0, 1e-12);
-    test::expect_manifold(loaded->mesh);
+    io_test::expect_manifold(loaded->mesh);
 }
 
 TEST(BuildMesh, InconsistentOrientationIsRepairedByFlippingTheMinority)
@@ -170,7 +170,7 @@ TEST(BuildMesh, InconsistentOrientationIsRepairedByFlippingTheMinority)
     ASSERT_TRUE(outward.ok()) << outward.status.detail;
     EXPECT_EQ(outward->report.faces_flipped, 3U);
     EXPECT_NEAR(signed_volume(outward->mesh), 1.0, 1e-12);
-    test::expect_face_normals(outward->mesh);
+    io_test::expect_face_normals(outward->mesh);
 
     // When most faces point inwards, that is the orientation kept: still only the minority flips.
     for (auto& f : faces)
@@ -205,10 +205,10 @@ void expect_no_face_lost(const PolygonSoup& soup, const Result<LoadedMesh>& load
 {
     ASSERT_TRUE(loaded.ok()) << loaded.status.detail;
     EXPECT_EQ(loaded->mesh.n_faces(), soup.face_count());
-    EXPECT_NEAR(surface_area(loaded->mesh), test::soup_area(soup), 1e-9);
+    EXPECT_NEAR(surface_area(loaded->mesh), io_test::soup_area(soup), 1e-9);
     EXPECT_EQ(loaded->report.faces_detached, 0U);
-    test::expect_manifold(loaded->mesh);
-    test::expect_face_normals(loaded->mesh);
+    io_test::expect_manifold(loaded->mesh);
+    io_test::expect_face_normals(loaded->mesh);
 }
 
 TEST(BuildMesh, EdgeSharedByThreeFacesIsSplitWithoutLosingFaces)
@@ -386,7 +386,7 @@ TEST(BuildMesh, RandomTanglesLoseNoFace)
         EXPECT_GE(loaded->mesh.n_faces() + r.degenerate_faces, unique.size());
         EXPECT_EQ(r.faces_detached, 0U);
         EXPECT_GT(r.non_manifold_edges, 0U);
-        test::expect_manifold(loaded->mesh);
+        io_test::expect_manifold(loaded->mesh);
     }
 }
 

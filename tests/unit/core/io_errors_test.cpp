@@ -32,7 +32,7 @@ bool starts_with(const std::string& text, const std::string& prefix)
 
 TEST(ReadMeshErrors, EmptyFiles)
 {
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     for (const char* extension : kExtensions)
     {
         for (const char* content : {"", "  \n\n\t\n"})
@@ -48,7 +48,7 @@ TEST(ReadMeshErrors, EmptyFiles)
 
 TEST(ReadMeshErrors, MissingFileAndDirectory)
 {
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     const auto missing = read_mesh(dir / "missing.obj");
     EXPECT_EQ(missing.status.code, Errc::io_error);
     EXPECT_TRUE(starts_with(missing.status.detail, (dir / "missing.obj").string() + ": "))
@@ -64,7 +64,7 @@ TEST(ReadMeshErrors, MissingFileAndDirectory)
 
 TEST(ReadMeshErrors, UnknownFormat)
 {
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     const auto path = dir.write("mesh.gltf", "{}");
     const auto result = read_mesh(path);
     EXPECT_EQ(result.status.code, Errc::unknown_format);
@@ -81,7 +81,7 @@ TEST(ReadMeshErrors, UnknownFormat)
 
 TEST(ReadMeshErrors, BinaryGarbageNamedAsEachFormat)
 {
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     for (const char* extension : kExtensions)
     {
         const auto path = dir.write(std::string("garbage") + extension, random_bytes(42, 3001));
@@ -95,7 +95,7 @@ TEST(ReadMeshErrors, BinaryGarbageNamedAsEachFormat)
 
 TEST(ReadMeshErrors, BadOptions)
 {
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     const auto path = dir.write("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
     EXPECT_EQ(read_mesh(path, {.weld_tolerance_m = -0.5}).status.code, Errc::bad_params);
     EXPECT_TRUE(read_mesh(path).ok());
@@ -111,18 +111,18 @@ TEST(ReadMeshErrors, TruncationsAndRandomBuffersNeverThrow)
         "property double z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
     for (double v : {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0})
     {
-        test::append_raw(ply_binary, v, true);
+        io_test::append_raw(ply_binary, v, true);
     }
     ply_binary += '\x03';
     for (std::int32_t i : {0, 1, 2})
     {
-        test::append_raw(ply_binary, i, true);
+        io_test::append_raw(ply_binary, i, true);
     }
     std::string stl_binary(80, ' ');
-    test::append_raw(stl_binary, std::uint32_t{1});
+    io_test::append_raw(stl_binary, std::uint32_t{1});
     for (float v : {0.F, 0.F, 1.F, 0.F, 0.F, 0.F, 1.F, 0.F, 0.F, 0.F, 1.F, 0.F})
     {
-        test::append_raw(stl_binary, v);
+        io_test::append_raw(stl_binary, v);
     }
     stl_binary += std::string(2, '\0');
     const std::vector<std::pair<MeshFormat, std::string>> valid = {

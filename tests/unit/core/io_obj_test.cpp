@@ -68,7 +68,7 @@ TEST(ObjReader, PolygonsCornerFormsAndRelativeIndices)
     }
     // The relative indices resolved to the right corners: the faces point outwards.
     EXPECT_NEAR(signed_volume(mesh), 1.0, 1e-12);
-    test::expect_face_normals(mesh);
+    io_test::expect_face_normals(mesh);
 }
 
 TEST(ObjReader, CrlfBlankLinesCommentsAndForwardReferences)
@@ -93,9 +93,10 @@ TEST(ObjReader, KeepsDoublePrecisionOfLargeCoordinates)
     const Mesh& mesh = loaded->mesh;
     const Vec3d origin = mesh_origin(mesh);
     EXPECT_EQ(origin, Vec3d(391235.0, 5812346.0, 42.0));  // bbox centre rounded to the metre
-    const Vec3d first = test::world(mesh, VertexHandle(0));
-    EXPECT_LT(test::relative_error(first, Vec3d(391234.123456789, 5812345.987654321, 42.000000001)),
-              1e-15);
+    const Vec3d first = io_test::world(mesh, VertexHandle(0));
+    EXPECT_LT(
+        io_test::relative_error(first, Vec3d(391234.123456789, 5812345.987654321, 42.000000001)),
+        1e-15);
     // Local coordinates are small, so the algorithms see metres, not millions.
     EXPECT_LT(mesh.point(VertexHandle(0)).norm(), 2.0);
 }

@@ -37,9 +37,9 @@ TEST(OffReader, ColouredVariantWithCommentsAndPolygons)
     EXPECT_EQ(mesh.n_vertices(), 9U);
     EXPECT_EQ(mesh.n_faces(), 14U);
     EXPECT_NEAR(surface_area(mesh), 5.0 + 4.0 * 0.5 * std::sqrt(0.5), 1e-12);
-    EXPECT_EQ(test::world(mesh, VertexHandle(8)), Vec3d(0.5, 0.5, 1.5));
+    EXPECT_EQ(io_test::world(mesh, VertexHandle(8)), Vec3d(0.5, 0.5, 1.5));
     EXPECT_EQ(loaded->report.faces_flipped, 0U);
-    test::expect_face_normals(mesh);
+    io_test::expect_face_normals(mesh);
 }
 
 TEST(OffReader, NormalsVariantAndCountsOnTheHeaderLine)

@@ -9,7 +9,7 @@ namespace citylod
 namespace
 {
 
-using test::append_raw;
+using io_test::append_raw;
 
 // A tetrahedron: 4 vertices (UTM-sized), 4 outward triangles.
 const std::vector<Vec3d> kTetra = {{391200.25, 5812300.5, 10.0},
@@ -32,13 +32,13 @@ void expect_tetra(const Result<LoadedMesh>& loaded)
     ASSERT_EQ(mesh.n_faces(), kTetraFaces.size());
     for (std::size_t i = 0; i < kTetra.size(); ++i)
     {
-        EXPECT_LT(
-            test::relative_error(test::world(mesh, VertexHandle(static_cast<int>(i))), kTetra[i]),
-            1e-15)
+        EXPECT_LT(io_test::relative_error(io_test::world(mesh, VertexHandle(static_cast<int>(i))),
+                                          kTetra[i]),
+                  1e-15)
             << "vertex " << i;
     }
     EXPECT_EQ(loaded->report.faces_flipped, 0U);
-    test::expect_face_normals(mesh);
+    io_test::expect_face_normals(mesh);
 }
 
 TEST(PlyReader, AsciiWithExtraPropertiesListsAndElements)
@@ -181,7 +181,7 @@ TEST(PlyReader, BinaryLittleAndBigEndianWithAnyListTypes)
         {
             const Vec3d expected(static_cast<float>(kTetra[i][0]), static_cast<float>(kTetra[i][1]),
                                  static_cast<float>(kTetra[i][2]));
-            EXPECT_EQ(test::world(loaded->mesh, VertexHandle(static_cast<int>(i))), expected);
+            EXPECT_EQ(io_test::world(loaded->mesh, VertexHandle(static_cast<int>(i))), expected);
         }
     }
 }

@@ -56,7 +56,7 @@ TEST_P(RealMeshes, LoadWithTheirCounts)
     {
         ASSERT_TRUE(mesh.is_manifold(v)) << "vertex " << v.idx();
     }
-    test::expect_valid_halfedges(mesh);
+    io_test::expect_valid_halfedges(mesh);
     // The origin is the box centre rounded to the metre, so local coordinates are centred.
     const BoundingBox box = bounding_box(mesh);
     const Vec3d origin = mesh_origin(mesh);

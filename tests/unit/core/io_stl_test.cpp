@@ -11,7 +11,7 @@ namespace citylod
 namespace
 {
 
-using test::append_raw;
+using io_test::append_raw;
 using Tri = std::array<Vec3d, 3>;
 
 // A unit cube at UTM-like coordinates as 12 outward triangles, each with its own corners (as STL
@@ -90,7 +90,7 @@ void expect_welded_cube(const Result<LoadedMesh>& loaded)
     }
     EXPECT_NEAR(surface_area(mesh), 6.0, 1e-9);
     EXPECT_EQ(mesh_origin(mesh), Vec3d(391001.0, 5812001.0, 31.0));  // rounded from .5
-    test::expect_face_normals(mesh);
+    io_test::expect_face_normals(mesh);
 }
 
 TEST(StlReader, BinaryWhoseHeaderStartsWithSolid)

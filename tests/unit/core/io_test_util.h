@@ -16,7 +16,7 @@
 
 #include "citylod/core/io.h"
 
-namespace citylod::test
+namespace citylod::io_test
 {
 
 //! A fresh folder under the system temp directory, removed with everything in it at scope exit.
@@ -259,4 +259,4 @@ inline Vec3d world(const Mesh& mesh, VertexHandle v)
     return mesh.point(v) + mesh_origin(mesh);
 }
 
-}  // namespace citylod::test
+}  // namespace citylod::io_test

@@ -45,14 +45,14 @@ Mesh utm_grid()
 
 void expect_same_mesh(const Mesh& written, const Mesh& read)
 {
-    test::expect_valid_halfedges(read);
+    io_test::expect_valid_halfedges(read);
     ASSERT_EQ(read.n_vertices(), written.n_vertices());
     ASSERT_EQ(read.n_faces(), written.n_faces());
     double worst = 0.0;
     for (auto v : written.vertices())
     {
-        worst =
-            std::max(worst, test::relative_error(test::world(written, v), test::world(read, v)));
+        worst = std::max(
+            worst, io_test::relative_error(io_test::world(written, v), io_test::world(read, v)));
     }
     EXPECT_LT(worst, 1e-9);
     for (auto f : written.faces())
@@ -80,7 +80,7 @@ struct RoundTripCase
 TEST(WriteMesh, RoundTripsKeepCountsAndUtmCoordinates)
 {
     const Mesh mesh = utm_grid();
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     for (const RoundTripCase& c :
          {RoundTripCase{"grid.obj", true}, RoundTripCase{"grid.ply", true},
           RoundTripCase{"ascii.ply", false}, RoundTripCase{"grid.off", true}})
@@ -100,9 +100,9 @@ TEST(WriteMesh, RoundTripsKeepCountsAndUtmCoordinates)
     const auto exact = read_mesh(dir / "grid.ply");
     for (auto v : mesh.vertices())
     {
-        EXPECT_EQ(test::world(exact->mesh, v), test::world(mesh, v));
+        EXPECT_EQ(io_test::world(exact->mesh, v), io_test::world(mesh, v));
     }
-    const std::string header = test::read_all(dir / "grid.ply").substr(0, 400);
+    const std::string header = io_test::read_all(dir / "grid.ply").substr(0, 400);
     EXPECT_NE(header.find("format binary_little_endian 1.0"), std::string::npos);
     EXPECT_NE(header.find("property double x"), std::string::npos);
     EXPECT_NE(header.find("property list uchar int vertex_indices"), std::string::npos);
@@ -116,9 +116,9 @@ TEST(WriteMesh, TextFormatsPrintSeventeenDigits)
     const auto c = mesh.add_vertex(Vec3d(0.0, 1.0, 0.0));
     mesh.add_face(a, b, c);
     set_mesh_origin(mesh, Vec3d(391000.0, 0.0, 0.0));
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     ASSERT_TRUE(write_mesh(mesh, dir / "m.obj").ok());
-    const std::string text = test::read_all(dir / "m.obj");
+    const std::string text = io_test::read_all(dir / "m.obj");
     EXPECT_NE(text.find("v 391000.09999999998 0 0\n"), std::string::npos)
         << text;  // %.17g of 391000.1
     EXPECT_NE(text.find("f 1 2 3\n"), std::string::npos) << text;
@@ -134,14 +134,14 @@ TEST(WriteMesh, PlyRegionAndColourPerFace)
         region[f] = static_cast<std::int32_t>(f % 7) - 1;
         colour[f] = {static_cast<std::uint8_t>(f), static_cast<std::uint8_t>(2 * f), 200};
     }
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     ASSERT_TRUE(
         write_mesh(mesh, dir / "bin.ply", {.face_region = region, .face_color = colour}).ok());
     ASSERT_TRUE(write_mesh(mesh, dir / "text.ply",
                            {.binary = false, .face_region = region, .face_color = colour})
                     .ok());
 
-    const std::string bytes = test::read_all(dir / "bin.ply");
+    const std::string bytes = io_test::read_all(dir / "bin.ply");
     const std::size_t data = bytes.find("end_header\n") + 11;
     const std::string header = bytes.substr(0, data);
     EXPECT_NE(
@@ -160,7 +160,7 @@ TEST(WriteMesh, PlyRegionAndColourPerFace)
         EXPECT_EQ(static_cast<std::uint8_t>(record[18]), colour[f][1]);
         EXPECT_EQ(static_cast<std::uint8_t>(record[19]), colour[f][2]);
     }
-    const std::string text = test::read_all(dir / "text.ply");
+    const std::string text = io_test::read_all(dir / "text.ply");
     EXPECT_NE(text.find("\n3 0 1 14 -1 0 0 200\n"),
               std::string::npos);  // face 0, region -1, colour 0 0 200
 
@@ -177,7 +177,7 @@ TEST(WriteMesh, PerFaceArraysOfTheWrongSizeAreRejected)
 {
     const Mesh mesh = utm_grid();
     const std::vector<std::int32_t> region(3, 0);
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     const Status status = write_mesh(mesh, dir / "x.ply", {.face_region = region});
     EXPECT_EQ(status.code, Errc::bad_params);
     EXPECT_TRUE(dir.entries().empty());
@@ -186,14 +186,14 @@ TEST(WriteMesh, PerFaceArraysOfTheWrongSizeAreRejected)
 TEST(WriteMesh, UnknownOrUnsupportedFormats)
 {
     const Mesh mesh = utm_grid();
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     EXPECT_EQ(write_mesh(mesh, dir / "x.xyz").code, Errc::unknown_format);
     EXPECT_EQ(write_mesh(mesh, dir / "x.stl").code, Errc::unknown_format);
     EXPECT_TRUE(dir.entries().empty());
     // An explicit format wins over the extension.
     ASSERT_TRUE(write_mesh(mesh, dir / "x.txt", {.format = MeshFormat::off}).ok());
     const auto read =
-        read_mesh_from_memory(test::read_all(dir / "x.txt"), MeshFormat::off, "x.txt");
+        read_mesh_from_memory(io_test::read_all(dir / "x.txt"), MeshFormat::off, "x.txt");
     ASSERT_TRUE(read.ok()) << read.status.detail;
     expect_same_mesh(mesh, read->mesh);
 }
@@ -201,7 +201,7 @@ TEST(WriteMesh, UnknownOrUnsupportedFormats)
 TEST(WriteMesh, UnwritablePathsFailWithoutLeavingFiles)
 {
     const Mesh mesh = utm_grid();
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     const std::filesystem::path missing = dir / "no" / "such" / "dir" / "out.ply";
     const Status status = write_mesh(mesh, missing);
     EXPECT_EQ(status.code, Errc::io_error);
@@ -219,10 +219,10 @@ TEST(WriteMesh, UnwritablePathsFailWithoutLeavingFiles)
 
 TEST(WriteFileAtomic, ReplacesAnExistingFileAndLeavesNoTemporary)
 {
-    const test::ScratchDir dir;
+    const io_test::ScratchDir dir;
     dir.write("out.off", "old content");
     ASSERT_TRUE(write_file_atomic(dir / "out.off", "new content").ok());
-    EXPECT_EQ(test::read_all(dir / "out.off"), "new content");
+    EXPECT_EQ(io_test::read_all(dir / "out.off"), "new content");
     EXPECT_EQ(dir.entries(), std::vector<std::string>{"out.off"});
     EXPECT_EQ(write_file_atomic(dir.path() / "", "x").code, Errc::io_error);
 }

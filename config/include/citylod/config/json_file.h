@@ -11,7 +11,8 @@
 namespace citylod::config
 {
 
-//! \return the parsed document, or io_error / parse_error with "<file>: line L, column C: <problem>".
+//! \return the parsed document, or io_error / parse_error with "<file>: line L, column C:
+//! <problem>".
 [[nodiscard]] Result<nlohmann::json> read_json_file(const std::filesystem::path& path);
 
 }  // namespace citylod::config

@@ -92,6 +92,9 @@ struct CollapseReport
     std::size_t collapses = 0;
     std::size_t locked_vertices = 0;
     std::size_t snapped_vertices = 0;
+    //! Near-degenerate input faces removed before the collapse (short edge collapsed or long edge
+    //! flipped).
+    std::size_t degenerate_faces_repaired = 0;
     //! Collapses made without the region constraints, after they alone blocked an explicit target.
     std::size_t relaxed_collapses = 0;
     double max_error_m =

@@ -2,9 +2,9 @@
 //! \file mesh.h
 //! The mesh type of citylod: an OpenMesh triangle mesh with double-precision points.
 //!
-//! Positions are stored relative to a local origin (see mesh_origin()), so georeferenced coordinates of
-//! 1e5..1e7 m keep sub-millimetre precision inside the algorithms; readers choose the origin and
-//! writers add it back.
+//! Positions are stored relative to a local origin (see mesh_origin()), so georeferenced
+//! coordinates of 1e5..1e7 m keep sub-millimetre precision inside the algorithms; readers choose
+//! the origin and writers add it back.
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
@@ -34,7 +34,10 @@ struct Plane
     Vec3d normal{0.0, 0.0, 1.0};
     double d = 0.0;
 
-    [[nodiscard]] double signed_distance(const Vec3d& p) const { return OpenMesh::dot(normal, p) + d; }
+    [[nodiscard]] double signed_distance(const Vec3d& p) const
+    {
+        return OpenMesh::dot(normal, p) + d;
+    }
 };
 
 //! The local origin of the mesh: world position = point + origin. Stored as a mesh property so it

@@ -4,9 +4,10 @@
 //! on the filtered normals, the region adjacency graph, small-region reassignment (eq. 6),
 //! coplanar merging, least-squares planes and contour edges.
 //!
-//! All length and area thresholds default to 0 = automatic: they are scaled from the mesh's mean
-//! edge length e and bounding-box diagonal D, so a 10 m shed and a 200 m tower need no tuning.
-//! The values actually used are reported in SegmentStats. See docs/segment.md for the rules.
+//! All length and area thresholds default to 0 = automatic: they are multiples of the scale
+//! s = min(e, D / 30), e the mesh's mean edge length and D its bounding-box diagonal (the cap only
+//! bites on coarse meshes, fewer than 30 edges across), so a 10 m shed and a 200 m tower need no
+//! tuning. The values actually used are reported in SegmentStats. See docs/segment.md.
 
 #include <cstdint>
 #include <span>
@@ -22,9 +23,10 @@ namespace citylod
 //! Order in which region growing picks its seeds.
 enum class SeedOrder
 {
-    flatness,    //!< flattest faces first (smallest normal deviation from their edge neighbours),
-                 //!< ties by index
-    face_index,  //!< by face index, as Algorithm 1's A.front()
+    //! Flattest faces first (smallest normal deviation from their edge neighbours), ties by index.
+    flatness,
+    //! By face index, as Algorithm 1's A.front().
+    face_index,
 };
 
 [[nodiscard]] const char* to_string(SeedOrder order);
@@ -32,37 +34,38 @@ enum class SeedOrder
 struct SegmentParams
 {
     //! Region growing tolerance (Algorithm 1, step 8): a face joins a region when its normal is
-    //! within this angle of the region's running area-weighted mean normal. Paper section 4: 15
-    //! deg.
+    //! within this angle of the region's running area-weighted mean normal. Paper section 4: 15.
     double angle_tolerance_deg = 15.0;
-    // Thresholds below are 0 = automatic (scaled from the mesh); the values used land in
-    // SegmentStats.
+    // The thresholds below are 0 = automatic; the values used land in SegmentStats.
     //! Regions smaller than this are reassigned or left ungrouped (eq. 6). The paper gives no
-    //! value; automatic: min(2 e^2, 2e-3 D^2).
+    //! value; automatic: 2 s^2 (about 4-5 triangles).
     double min_region_area_m2 = 0.0;
     //! Regions narrower than this are treated like small ones: strips one or two faces wide along
     //! creases, where filtering leaves faces with in-between normals. Width = sqrt(12 lambda_2),
     //! lambda_2 the middle eigenvalue of the region's area covariance (exact for a rectangle).
-    //! Not in the paper; automatic: min(1 e, 0.033 D).
+    //! Not in the paper; automatic: 1 s (one row of faces).
     double min_region_width_m = 0.0;
-    //! Mean |vertex-plane distance| allowed for a reassignment (eq. 6, divided by the vertex
-    //! count). The paper gives no value; automatic: min(0.5 e, 0.015 D).
+    //! Mean |vertex-plane distance| allowed for a reassignment (eq. 6 divided by the vertex
+    //! count). The paper gives no value; automatic: 0.5 s.
     double fit_threshold_m = 0.0;
-    //! Adjacent regions whose planes are within this angle ... Automatic: 10 deg (chosen by us:
-    //! below the growing tolerance, above the normal noise left after filtering).
+    //! Adjacent regions whose planes are within this angle ... The paper gives no value;
+    //! automatic: 10 deg (below the growing tolerance, above the noise left after filtering).
     double merge_angle_deg = 0.0;
     //! ... and whose faces each stay within this RMS distance of the merged plane are merged.
-    //! Automatic: min(0.25 e, 0.008 D).
+    //! The paper gives no value; automatic: 0.25 s.
     double merge_offset_m = 0.0;
-    bool merge_coplanar = true;  //!< false skips the coplanar merging step
-    bool project_contours =
-        true;  //!< move contour vertices onto plane intersection lines / corners
-    //! Planes closer than this angle are treated as parallel: no line or corner is formed with
-    //! them (chosen by us: 5 deg; their intersection is too ill-conditioned to snap to).
+    //! Run the coplanar merging step (section 3.2).
+    bool merge_coplanar = true;
+    //! Move contour vertices onto the planes' intersection lines and, where three or more regions
+    //! meet, onto their intersection point (section 3.2; the corners are ours).
+    bool project_contours = true;
+    //! Planes closer than this angle count as parallel: no line or corner is formed with them.
+    //! Chosen by us: their intersection is too ill-conditioned to snap to.
     double projection_min_angle_deg = 5.0;
-    //! A contour vertex that would move further than this is left in place. Automatic: 3 e.
+    //! A contour vertex that would move further than this stays in place. Automatic: 3 e.
     double max_projection_m = 0.0;
-    SeedOrder seed_order = SeedOrder::flatness;  //!< chosen by us, see docs/segment.md
+    //! Chosen by us: flattest seeds first, see docs/segment.md.
+    SeedOrder seed_order = SeedOrder::flatness;
 };
 
 struct Region
@@ -77,20 +80,24 @@ struct Region
 struct SegmentStats
 {
     std::size_t coarse_regions = 0;  //!< after region growing
-    std::size_t small_regions_reassigned =
-        0;  //!< small or narrow regions moved into a neighbour (eq. 6)
-    std::size_t small_regions_ungrouped =
-        0;                           //!< small or narrow regions whose faces stay ungrouped
+    //! Small or narrow regions moved into a neighbour (eq. 6).
+    std::size_t small_regions_reassigned = 0;
+    //! Small or narrow regions whose faces stay ungrouped.
+    std::size_t small_regions_ungrouped = 0;
     std::size_t regions_merged = 0;  //!< coplanar merges
     std::size_t regions = 0;         //!< final planar regions
     std::size_t ungrouped_faces = 0;
     std::size_t contour_edges = 0;
-    std::size_t contour_vertices_projected = 0;  //!< moved onto an intersection line
-    std::size_t corner_vertices_projected = 0;  //!< moved onto an intersection point of >= 3 planes
-    std::size_t projections_skipped_parallel =
-        0;                                    //!< contour vertices whose planes are near-parallel
-    std::size_t projections_skipped_far = 0;  //!< would have moved more than max_projection_m
-    std::size_t projections_reverted = 0;     //!< undone because a face would have flipped
+    //! Contour vertices moved onto an intersection line.
+    std::size_t contour_vertices_projected = 0;
+    //! Contour vertices moved onto the intersection point of three or more planes.
+    std::size_t corner_vertices_projected = 0;
+    //! Contour vertices left in place: their planes are near-parallel.
+    std::size_t projections_skipped_parallel = 0;
+    //! Contour vertices left in place: they would have moved more than max_projection_m.
+    std::size_t projections_skipped_far = 0;
+    //! Projections undone because a face would have folded over or collapsed.
+    std::size_t projections_reverted = 0;
     // The thresholds actually used (after automatic scaling), and the scales they came from.
     double angle_tolerance_deg = 0.0;
     double min_region_area_m2 = 0.0;
@@ -113,9 +120,10 @@ struct ContourLine
 {
     std::int32_t region_a = -1;  //!< region_a < region_b
     std::int32_t region_b = -1;
-    Vec3d point{0.0, 0.0,
-                0.0};  //!< point of the line closest to the edge's midpoint (before projection)
-    Vec3d direction{0.0, 0.0, 0.0};  //!< unit; zero when the planes are near-parallel (no line)
+    //! The point of the line closest to the edge's midpoint (before projection).
+    Vec3d point{0.0, 0.0, 0.0};
+    //! Unit; zero when the planes are near-parallel (no line).
+    Vec3d direction{0.0, 0.0, 0.0};
 };
 
 //! The planar structure of a mesh. Face and vertex indices are OpenMesh indices of the mesh that
@@ -123,13 +131,16 @@ struct ContourLine
 //! mesh_origin()).
 struct Structure
 {
-    std::vector<std::int32_t> face_region;  //!< per face: region index, -1 = ungrouped
-    std::vector<Region> regions;            //!< ordered by decreasing area, ties by smallest face
-    std::vector<std::pair<std::int32_t, std::int32_t>>
-        region_graph;  //!< adjacent pairs (a < b), sorted
-    std::vector<std::uint32_t>
-        contour_edges;                       //!< edge indices whose faces are in different regions
-    std::vector<ContourLine> contour_lines;  //!< parallel to contour_edges
+    //! Per face: region index, -1 = ungrouped.
+    std::vector<std::int32_t> face_region;
+    //! Ordered by decreasing area, ties by the region's smallest face index.
+    std::vector<Region> regions;
+    //! The region adjacency graph G: pairs (a < b) of regions with faces sharing an edge, sorted.
+    std::vector<std::pair<std::int32_t, std::int32_t>> region_graph;
+    //! Edge indices whose two faces are in different regions (both grouped), increasing.
+    std::vector<std::uint32_t> contour_edges;
+    //! Parallel to contour_edges.
+    std::vector<ContourLine> contour_lines;
     SegmentStats stats;
 };
 

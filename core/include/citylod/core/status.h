@@ -28,7 +28,8 @@ enum class Errc
 struct Status
 {
     Errc code = Errc::ok;
-    std::string detail;  //!< one human-readable line, e.g. "mesh.obj:12: face index 40 out of range"
+    std::string
+        detail;  //!< one human-readable line, e.g. "mesh.obj:12: face index 40 out of range"
 
     [[nodiscard]] bool ok() const { return code == Errc::ok; }
     explicit operator bool() const { return ok(); }
@@ -47,7 +48,9 @@ struct Result
     Status status;
     std::optional<T> value;
 
-    Result(T v) : value(std::move(v)) {}  // NOLINT(google-explicit-constructor): lets functions return values
+    Result(T v)
+        : value(std::move(v))
+    {}  // NOLINT(google-explicit-constructor): lets functions return values
     Result(Status s) : status(std::move(s)) {}  // NOLINT(google-explicit-constructor)
 
     [[nodiscard]] bool ok() const { return status.ok() && value.has_value(); }

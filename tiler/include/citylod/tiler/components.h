@@ -10,7 +10,8 @@ namespace citylod::tiler
 {
 
 //! Per face: the index of its connected component (faces connected through shared vertices).
-//! Components are numbered in the order of their lowest face index, so the numbering is deterministic.
+//! Components are numbered in the order of their lowest face index, so the numbering is
+//! deterministic.
 [[nodiscard]] std::vector<int> face_components(const Mesh& mesh, int& component_count);
 
 //! One mesh per component, in component order, each keeping the input's origin.

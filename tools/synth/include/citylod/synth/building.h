@@ -3,9 +3,9 @@
 //! Seeded synthetic buildings with ground truth, for tests, benchmarks and `citylod gen`.
 //!
 //! A building is built from exact planar polygons (its truth planes), densely and irregularly
-//! triangulated (1-to-4 splits down to the target edge length, then vertices slid inside their facet
-//! or along their crease), and perturbed with Gaussian noise along the vertex normal. The same spec
-//! and seed give the same mesh on every machine: the generator uses its own portable RNG.
+//! triangulated (1-to-4 splits down to the target edge length, then vertices slid inside their
+//! facet or along their crease), and perturbed with Gaussian noise along the vertex normal. The
+//! same spec and seed give the same mesh on every machine: the generator uses its own portable RNG.
 
 #include <cstdint>
 #include <string>
@@ -18,16 +18,16 @@ namespace citylod::synth
 
 enum class Shape
 {
-    plane,     //!< an open square patch (has a boundary), for filter tests
-    flat,      //!< box with a flat roof
-    gable,     //!< box with a gable roof
-    hip,       //!< box with a hip roof
-    l_shape,   //!< L-shaped footprint, two wings of different heights with flat roofs
-    dormers,   //!< gable house with two dormers and a chimney
-    tower,     //!< a faceted cylinder tower with a flat roof (curved: should mostly stay ungrouped)
-    dome,      //!< a box with a hemispherical dome on top (curved)
-    block,     //!< a row of touching houses of different heights on a ground plane
-    torus,     //!< the paper's noisy torus (Table 3): no planes at all
+    plane,    //!< an open square patch (has a boundary), for filter tests
+    flat,     //!< box with a flat roof
+    gable,    //!< box with a gable roof
+    hip,      //!< box with a hip roof
+    l_shape,  //!< L-shaped footprint, two wings of different heights with flat roofs
+    dormers,  //!< gable house with two dormers and a chimney
+    tower,    //!< a faceted cylinder tower with a flat roof (curved: should mostly stay ungrouped)
+    dome,     //!< a box with a hemispherical dome on top (curved)
+    block,    //!< a row of touching houses of different heights on a ground plane
+    torus,    //!< the paper's noisy torus (Table 3): no planes at all
 };
 
 [[nodiscard]] const char* to_string(Shape shape);
@@ -36,9 +36,11 @@ enum class Shape
 struct BuildingSpec
 {
     Shape shape = Shape::gable;
-    double edge_length_m = 0.5;     //!< target edge length of the dense triangulation
-    double noise_ratio = 0.0;       //!< Gaussian sigma along the normal, as a fraction of the mean edge length
-    double jitter_ratio = 0.3;      //!< tangential jitter (irregular triangulation), fraction of the edge length
+    double edge_length_m = 0.5;  //!< target edge length of the dense triangulation
+    double noise_ratio =
+        0.0;  //!< Gaussian sigma along the normal, as a fraction of the mean edge length
+    double jitter_ratio =
+        0.3;  //!< tangential jitter (irregular triangulation), fraction of the edge length
     std::uint64_t seed = 1;
 };
 
@@ -53,7 +55,8 @@ struct SyntheticBuilding
     Mesh noisy;                      //!< what a reconstruction would deliver
     Mesh clean;                      //!< same connectivity, exact positions on the truth surface
     std::vector<TruthPlane> planes;  //!< the planar parts of the truth (empty for a torus)
-    std::vector<int> face_plane;     //!< per face of clean/noisy: index into planes, -1 on curved parts
+    std::vector<int>
+        face_plane;  //!< per face of clean/noisy: index into planes, -1 on curved parts
     double mean_edge_length_m = 0.0;
 };
 
