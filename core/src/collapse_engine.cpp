@@ -577,7 +577,7 @@ std::size_t CollapseEngine::snap_to_structure(Mesh& mesh, OpenMesh::FPropHandleT
             }
             const Vec3d nb = OpenMesh::cross(before[1] - before[0], before[2] - before[0]);
             const Vec3d na = OpenMesh::cross(after[1] - after[0], after[2] - after[0]);
-            if (!(na.norm() > 1e-12 * (after[1] - after[0]).sqrnorm()) ||
+            if (triangle_quality(after[0], after[1], after[2]) < kMinQuality ||
                 OpenMesh::dot(na, nb) <= 0.0)
             {
                 ok = false;
@@ -591,6 +591,37 @@ std::size_t CollapseEngine::snap_to_structure(Mesh& mesh, OpenMesh::FPropHandleT
         }
     }
     return snapped;
+}
+
+bool CollapseEngine::keeps_orientation(HalfedgeHandle h, const Vec3d& p) const
+{
+    // The repair's own, weaker test: no surviving face flips or becomes degenerate; faces that were
+    // already degenerate (a fan of them along a crease) may stay so until their turn comes.
+    const VertexHandle from = mesh_.from_vertex_handle(h);
+    const FaceHandle fl = mesh_.face_handle(h);
+    const FaceHandle fr = mesh_.face_handle(mesh_.opposite_halfedge_handle(h));
+    const Vec3d m = mesh_.point(from);
+    for (auto g : mesh_.voh_range(from))
+    {
+        const FaceHandle f = mesh_.face_handle(g);
+        if (!f.is_valid() || f == fl || f == fr)
+        {
+            continue;
+        }
+        const Vec3d& a = mesh_.point(mesh_.to_vertex_handle(g));
+        const Vec3d& b = mesh_.point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(g)));
+        const bool was_degenerate = triangle_quality(m, a, b) < kMinQuality;
+        if (was_degenerate)
+        {
+            continue;
+        }
+        if (triangle_quality(p, a, b) < kMinQuality ||
+            OpenMesh::dot(OpenMesh::cross(a - m, b - m), OpenMesh::cross(a - p, b - p)) <= 0.0)
+        {
+            return false;
+        }
+    }
+    return true;
 }
 
 std::size_t CollapseEngine::repair_degenerate_faces()
@@ -644,7 +675,7 @@ std::size_t CollapseEngine::repair_degenerate_faces()
                 const Vec3d p = is_locked(a) ? mesh_.point(a) : mesh_.point(b);
                 HalfedgeHandle h =
                     is_locked(a) ? mesh_.opposite_halfedge_handle(shortest) : shortest;
-                if (mesh_.is_collapse_ok(h) && faces_after(h, p) != Validity::flip)
+                if (mesh_.is_collapse_ok(h) && keeps_orientation(h, p))
                 {
                     const VertexHandle kept = mesh_.to_vertex_handle(h);
                     const bool boundary_edge = mesh_.is_boundary(mesh_.edge_handle(h));
@@ -785,6 +816,7 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
         ++next_snapshot;
     }
 
+    report_.degenerate_faces_repaired += repair_degenerate_faces();
     if (use_structure_ && params_.snap_to_planes)
     {
         report_.snapped_vertices = snap_to_structure(mesh_, region_of_);

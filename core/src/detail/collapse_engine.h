@@ -64,6 +64,7 @@ private:
     [[nodiscard]] LodSnapshot snapshot(std::size_t target, bool was_reached);
     std::size_t snap_to_structure(Mesh& mesh, OpenMesh::FPropHandleT<int> regions) const;
     std::size_t repair_degenerate_faces();
+    [[nodiscard]] bool keeps_orientation(HalfedgeHandle h, const Vec3d& p) const;
 
     Mesh& mesh_;
     const Structure& structure_;

@@ -482,6 +482,38 @@ TEST(SegmentStructure, GraphContoursAndRegionsAreConsistent)
                                            st.stats.regions_merged);
 }
 
+TEST(SegmentStructure, DeletedFacesAreSkipped)
+{
+    // A mesh after some editing, before garbage collection: indices stay valid, the deleted faces
+    // are neither grouped nor counted as ungrouped, and the hole's border is no contour.
+    Mesh mesh = synth::make_building({.shape = Shape::flat, .edge_length_m = 0.5}).clean;
+    std::size_t deleted = 0;
+    for (const FaceHandle f : mesh.faces())
+    {
+        if ((mesh.calc_face_centroid(f) - Vec3d(5.0, 4.0, 6.0)).norm() < 1.5)  // a roof hole
+        {
+            mesh.delete_face(f, false);
+            ++deleted;
+        }
+    }
+    ASSERT_GT(deleted, 10U);
+    auto result = segment(mesh, {});
+    ASSERT_TRUE(result.ok()) << result.status.detail;
+    ASSERT_EQ(result->face_region.size(), mesh.n_faces());
+    EXPECT_EQ(result->regions.size(), 6U);
+    EXPECT_EQ(result->stats.ungrouped_faces, 0U);
+    std::size_t unlabelled = 0;
+    for (const FaceHandle f : mesh.all_faces())
+    {
+        if (mesh.status(f).deleted())
+        {
+            EXPECT_EQ(result->face_region[static_cast<std::size_t>(f.idx())], -1);
+            ++unlabelled;
+        }
+    }
+    EXPECT_EQ(unlabelled, deleted);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Determinism and scale
 
