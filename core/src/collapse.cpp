@@ -84,7 +84,8 @@ Status validate(const CollapseParams& params)
 Result<CollapseReport> collapse(Mesh& mesh, const Structure& structure,
                                 const CollapseParams& params,
                                 std::span<const std::uint8_t> locked_vertices,
-                                std::span<const std::size_t> snapshot_vertices)
+                                std::span<const std::size_t> snapshot_vertices,
+                                const Progress* progress)
 {
     if (Status status = validate(params); !status)
     {
@@ -110,8 +111,12 @@ Result<CollapseReport> collapse(Mesh& mesh, const Structure& structure,
                                  " vertices");
     }
     const auto start = std::chrono::steady_clock::now();
-    detail::CollapseEngine engine(mesh, structure, params, locked_vertices);
+    detail::CollapseEngine engine(mesh, structure, params, locked_vertices, progress);
     CollapseReport report = engine.run(snapshot_vertices);
+    if (engine.cancelled())
+    {
+        return Status::error(Errc::cancelled, "collapse: cancelled");
+    }
     report.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return report;

@@ -30,11 +30,13 @@ double triangle_quality(const Vec3d& a, const Vec3d& b, const Vec3d& c)
 }  // namespace
 
 CollapseEngine::CollapseEngine(Mesh& mesh, const Structure& structure, const CollapseParams& params,
-                               std::span<const std::uint8_t> locked_vertices)
+                               std::span<const std::uint8_t> locked_vertices,
+                               const Progress* progress)
     : mesh_(mesh),
       structure_(structure),
       params_(params),
-      use_structure_(params.metric == QuadricMetric::hierarchical)
+      use_structure_(params.metric == QuadricMetric::hierarchical),
+      progress_(progress)
 {
     locked_.assign(mesh_.n_vertices(), 0);
     for (std::size_t v = 0; v < locked_vertices.size(); ++v)
@@ -733,6 +735,26 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
 
     const auto done = [&]
     {
+        if (cancelled_)
+        {
+            return true;
+        }
+        if (progress_ && progress_->every_n_collapses > 0 && report_.collapses > 0 &&
+            report_.collapses % progress_->every_n_collapses == 0 &&
+            report_.collapses != last_reported_)
+        {
+            last_reported_ = report_.collapses;
+            const std::size_t goal = target_vertices_ > 0 && target_vertices_ < report_.vertices_in
+                                         ? report_.vertices_in - target_vertices_
+                                         : report_.vertices_in;
+            const double fraction =
+                std::min(1.0, static_cast<double>(report_.collapses) / static_cast<double>(goal));
+            cancelled_ = !progress_->notify("collapse", fraction);
+            if (cancelled_)
+            {
+                return true;
+            }
+        }
         if (reached(target_vertices_))
         {
             return true;

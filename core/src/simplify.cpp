@@ -82,8 +82,12 @@ Status validate(const SimplifyParams& params)
 
 Result<SimplifyReport> simplify(Mesh& mesh, const SimplifyParams& params,
                                 std::span<const LodTarget> lods,
-                                std::span<const std::uint8_t> locked_vertices)
+                                std::span<const std::uint8_t> locked_vertices,
+                                const Progress* progress)
 {
+    const auto tell = [&](std::string_view stage, double fraction)
+    { return progress == nullptr || progress->notify(stage, fraction); };
+    const Status cancelled = Status::error(Errc::cancelled, "simplify: cancelled");
     if (Status status = validate(params); !status)
     {
         return status;
@@ -95,6 +99,10 @@ Result<SimplifyReport> simplify(Mesh& mesh, const SimplifyParams& params,
     std::vector<Vec3d> normals;
     if (params.run_filter)
     {
+        if (!tell("filter", 0.0))
+        {
+            return cancelled;
+        }
         const auto start = std::chrono::steady_clock::now();
         auto filtered = filter(mesh, params.filter);
         if (!filtered)
@@ -111,6 +119,10 @@ Result<SimplifyReport> simplify(Mesh& mesh, const SimplifyParams& params,
         mesh.update_face_normals();
     }
 
+    if (!tell("segment", 0.0))
+    {
+        return cancelled;
+    }
     const auto segment_start = std::chrono::steady_clock::now();
     auto structure = segment(mesh, normals, params.segment);
     if (!structure)
@@ -161,6 +173,7 @@ Result<SimplifyReport> simplify(Mesh& mesh, const SimplifyParams& params,
     }
     report.collapse = std::move(*collapsed);
     report.collapse_seconds = seconds_since(collapse_start);
+    (void)tell("collapse", 1.0);
     return report;
 }
 

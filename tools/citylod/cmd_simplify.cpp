@@ -1,8 +1,10 @@
 // citylod simplify IN OUT: the paper's pipeline (filter -> segment -> collapse) on one mesh.
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -36,6 +38,50 @@ struct SimplifyOptions
     bool ascii = false;
     std::string report_path;
     ThreadOption threads;
+};
+
+// One progress line on a terminal (rewritten in place), plain log lines at each stage otherwise.
+class ProgressLine
+{
+public:
+    ProgressLine() : tty_(isatty(fileno(stderr)) != 0) {}
+
+    void update(std::string_view stage, double fraction)
+    {
+        if (spdlog::get_level() > spdlog::level::info)
+        {
+            return;
+        }
+        const int percent = static_cast<int>(fraction * 100.0);
+        if (tty_)
+        {
+            std::fprintf(stderr, "\rcitylod: %-8.*s %3d%%", static_cast<int>(stage.size()),
+                         stage.data(), percent);
+            std::fflush(stderr);
+            shown_ = true;
+        }
+        else if (stage != last_stage_ || percent >= last_percent_ + 25)
+        {
+            spdlog::info("{} {}%", stage, percent);
+            last_percent_ = percent;
+        }
+        last_stage_ = std::string(stage);
+    }
+
+    void finish()
+    {
+        if (shown_)
+        {
+            std::fprintf(stderr, "\r\033[K");
+            std::fflush(stderr);
+        }
+    }
+
+private:
+    bool tty_;
+    bool shown_ = false;
+    std::string last_stage_;
+    int last_percent_ = -100;
 };
 
 std::filesystem::path lod_path(const std::filesystem::path& output, std::size_t index)
@@ -108,7 +154,14 @@ int run_simplify(SimplifyOptions& options)
     spdlog::info("read {}: {} vertices, {} faces", options.input, mesh.n_vertices(),
                  mesh.n_faces());
 
-    auto result = simplify(mesh, params, lods);
+    ProgressLine line;
+    const Progress progress{.report = [&line](std::string_view stage, double fraction)
+                            {
+                                line.update(stage, fraction);
+                                return true;
+                            }};
+    auto result = simplify(mesh, params, lods, {}, &progress);
+    line.finish();
     if (!result)
     {
         return report_failure(

@@ -17,9 +17,11 @@ class CollapseEngine
 {
 public:
     CollapseEngine(Mesh& mesh, const Structure& structure, const CollapseParams& params,
-                   std::span<const std::uint8_t> locked_vertices);
+                   std::span<const std::uint8_t> locked_vertices,
+                   const Progress* progress = nullptr);
 
     CollapseReport run(std::span<const std::size_t> snapshot_vertices);
+    [[nodiscard]] bool cancelled() const { return cancelled_; }
 
 private:
     // The collapse of halfedge h = (from -> to), both moved to p:
@@ -71,6 +73,9 @@ private:
     const CollapseParams& params_;
     bool use_structure_;
     bool relax_regions_ = false;
+    const Progress* progress_ = nullptr;
+    bool cancelled_ = false;
+    std::size_t last_reported_ = 0;
     std::vector<std::uint8_t> locked_;
     std::vector<Quadric> quadrics_;
     std::vector<std::uint8_t> refused_;  // 1 while the edge waits in deferred_

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "citylod/core/mesh.h"
+#include "citylod/core/progress.h"
 #include "citylod/core/segment.h"
 #include "citylod/core/status.h"
 
@@ -117,6 +118,7 @@ struct CollapseReport
 [[nodiscard]] Result<CollapseReport> collapse(Mesh& mesh, const Structure& structure,
                                               const CollapseParams& params = {},
                                               std::span<const std::uint8_t> locked_vertices = {},
-                                              std::span<const std::size_t> snapshot_vertices = {});
+                                              std::span<const std::size_t> snapshot_vertices = {},
+                                              const Progress* progress = nullptr);
 
 }  // namespace citylod

@@ -63,6 +63,7 @@ struct SimplifyReport
 //! target if coarser).
 [[nodiscard]] Result<SimplifyReport> simplify(Mesh& mesh, const SimplifyParams& params = {},
                                               std::span<const LodTarget> lods = {},
-                                              std::span<const std::uint8_t> locked_vertices = {});
+                                              std::span<const std::uint8_t> locked_vertices = {},
+                                              const Progress* progress = nullptr);
 
 }  // namespace citylod
