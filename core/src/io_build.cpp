@@ -90,7 +90,9 @@ Vec3d choose_origin(const PolygonSoup& soup, std::span<const std::uint8_t> used)
         hi.maximize(soup.points[i]);
     }
     const Vec3d centre = (lo + hi) * 0.5;
-    return Vec3d(std::round(centre[0]), std::round(centre[1]), std::round(centre[2]));
+    // Adding 0.0 turns -0.0 into 0.0, so the origin prints and hashes the same either side of zero.
+    return Vec3d(std::round(centre[0]) + 0.0, std::round(centre[1]) + 0.0,
+                 std::round(centre[2]) + 0.0);
 }
 
 }  // namespace

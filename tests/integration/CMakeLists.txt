@@ -7,3 +7,8 @@ target_compile_definitions(integration_tests PRIVATE CITYLOD_EXE="$<TARGET_FILE:
 add_dependencies(integration_tests citylod)
 citylod_set_warnings(integration_tests)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration;cli" TIMEOUT 600)
+
+# The exported package works for a downstream project.
+add_test(NAME install.find_package_consumer
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/test-install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install.find_package_consumer PROPERTIES LABELS "integration;install" TIMEOUT 300)
