@@ -32,3 +32,7 @@ if(NOT CITYLOD_CORE_ONLY)
         citylod::scheduler)
     add_subdirectory(integration)
 endif()
+
+# The dependency rule of the architecture, checked on the sources (label lint).
+add_test(NAME lint.layering COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layering.sh)
+set_tests_properties(lint.layering PROPERTIES LABELS "lint" TIMEOUT 60)
