@@ -42,4 +42,20 @@ struct ExitRequest
     int code;
 };
 
+// Makes \p run (returning an exit code) the subcommand's action; main() turns a non-zero code into
+// the process exit code.
+template <class Options, class Run>
+void set_action(CLI::App& command, std::shared_ptr<Options> options, Run run)
+{
+    command.callback(
+        [options, run]
+        {
+            const int code = run(*options);
+            if (code != kExitOk)
+            {
+                throw ExitRequest{code};
+            }
+        });
+}
+
 }  // namespace citylod::cli

@@ -63,15 +63,7 @@ void add_convert_command(CLI::App& app)
     command->add_option("--weld-tolerance", options->weld_tolerance_m,
                         "Weld vertices closer than this (m)");
     options->threads.add_to(*command);
-    command->callback(
-        [options]
-        {
-            const int code = run_convert(*options);
-            if (code != kExitOk)
-            {
-                throw ExitRequest{code};
-            }
-        });
+    set_action(*command, options, run_convert);
 }
 
 }  // namespace citylod::cli

@@ -128,15 +128,7 @@ void add_filter_command(CLI::App& app)
                       "Ablation: normal weight beta = 1");
     command->add_flag("--ascii", options->ascii, "Write ASCII PLY instead of binary");
     options->threads.add_to(*command);
-    command->callback(
-        [options]
-        {
-            const int code = run_filter(*options);
-            if (code != kExitOk)
-            {
-                throw ExitRequest{code};
-            }
-        });
+    set_action(*command, options, run_filter);
 }
 
 }  // namespace citylod::cli

@@ -118,15 +118,7 @@ void add_info_command(CLI::App& app)
     command->add_option("--weld-tolerance", options->weld_tolerance_m,
                         "Weld vertices closer than this (m)");
     options->threads.add_to(*command);
-    command->callback(
-        [options]
-        {
-            const int code = run_info(*options);
-            if (code != kExitOk)
-            {
-                throw ExitRequest{code};
-            }
-        });
+    set_action(*command, options, run_info);
 }
 
 }  // namespace citylod::cli

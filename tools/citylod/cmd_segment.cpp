@@ -198,15 +198,7 @@ void add_segment_command(CLI::App& app)
     command->add_option("--angle", options->angle_deg,
                         "Region growing angle tolerance in degrees (default 15)");
     options->threads.add_to(*command);
-    command->callback(
-        [options]
-        {
-            const int code = run_segment(*options);
-            if (code != kExitOk)
-            {
-                throw ExitRequest{code};
-            }
-        });
+    set_action(*command, options, run_segment);
 }
 
 }  // namespace citylod::cli

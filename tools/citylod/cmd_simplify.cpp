@@ -293,15 +293,7 @@ void add_simplify_command(CLI::App& app)
     command->add_option("--report", options->report_path,
                         "Write a JSON report (counts, planes, timings)");
     options->threads.add_to(*command);
-    command->callback(
-        [options]
-        {
-            const int code = run_simplify(*options);
-            if (code != kExitOk)
-            {
-                throw ExitRequest{code};
-            }
-        });
+    set_action(*command, options, run_simplify);
 }
 
 }  // namespace citylod::cli
