@@ -8,7 +8,7 @@ CMAKE_FLAGS ?=
 CITYLOD := build/release/tools/citylod
 DEMO_OUT ?= out/demo
 
-.PHONY: all bootstrap configure build demo test test-asan format format-check bench clean
+.PHONY: all bootstrap configure build demo test test-asan format format-check bench bench-peers clean
 
 all: build
 
@@ -41,6 +41,10 @@ format-check: bootstrap
 
 bench: build
 	@scripts/bench.sh build/release
+
+# Optional: CGAL and meshoptimizer side by side with citylod; regenerates the peer tables and plots.
+bench-peers:
+	@scripts/bench-peers.sh
 
 clean:
 	rm -rf build out

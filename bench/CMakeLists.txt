@@ -6,3 +6,9 @@ foreach(source ${BENCH_SOURCES})
     target_link_libraries(${name} PRIVATE citylod::core citylod::synth benchmark::benchmark TBB::tbb)
     citylod_set_warnings(${name})
 endforeach()
+
+# The peer comparison links CGAL (GPL) and meshoptimizer: off by default, never installed, never
+# linked into a library.
+if(CITYLOD_BENCH_PEERS)
+    add_subdirectory(peers)
+endif()

@@ -9,6 +9,10 @@ packages=(
     libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libtinygltf-dev
 )
 
+# Optional targets add theirs (the peer benchmark: CGAL, meshoptimizer).
+read -r -a extra <<< "${EXTRA_PACKAGES:-}"
+packages+=("${extra[@]}")
+
 missing=()
 for pkg in "${packages[@]}"; do
     if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
