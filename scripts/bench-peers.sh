@@ -4,7 +4,7 @@
 # of docs/benchmarks.md, docs/benchmarks-peers.md and the plots in docs/img/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-EXTRA_PACKAGES="libcgal-dev libmeshoptimizer-dev" scripts/bootstrap.sh
+EXTRA_PACKAGES="libcgal-dev libeigen3-dev libmeshoptimizer-dev" scripts/bootstrap.sh
 cmake --preset peers ${CMAKE_FLAGS:-}
 cmake --build --preset peers -j "$(nproc)"
 mkdir -p out/peers

@@ -46,14 +46,16 @@ json measure(const BenchCase& bench_case, const citylod::Mesh& result)
                                      {"hausdorff", vs_truth->hausdorff}};
         }
     }
-    if (!bench_case.planes.empty())
+    if (!bench_case.planes.empty() && bench_case.truth)
     {
-        std::vector<citylod::TruthPlane> planes;
+        std::vector<citylod::ReferencePlane> planes;
         for (const auto& plane : bench_case.planes)
         {
             planes.push_back({plane.plane, plane.area_m2});
         }
-        const auto fidelity = citylod::measure_plane_fidelity(planes, result);
+        citylod::PlaneFidelityParams params;
+        params.diagonal_m = bounding_box(*bench_case.truth).diagonal();
+        const auto fidelity = citylod::measure_plane_fidelity(planes, result, params);
         if (fidelity)
         {
             record["planes"] = {
