@@ -14,6 +14,7 @@ option(CITYLOD_BUILD_BENCH "Build the Google Benchmark targets under bench/" ON)
 option(CITYLOD_BENCH_PEERS "Build the peer comparison benchmark (CGAL, meshoptimizer; GPL, never installed)" OFF)
 option(CITYLOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CITYLOD_CORE_ONLY "Build only citylod::core and its tests (checks the core stands alone)" OFF)
+option(CITYLOD_FUZZ "Build the libFuzzer targets under fuzz/ (clang; the `fuzz` preset)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(CitylodModule)
@@ -24,6 +25,12 @@ find_package(TBB REQUIRED)
 
 if(CITYLOD_SANITIZE)
     add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+if(CITYLOD_FUZZ)
+    # Coverage instrumentation everywhere, libFuzzer's main only in the fuzz executables.
+    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                        -fno-sanitize-recover=undefined)
     add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -54,6 +61,10 @@ if(CITYLOD_BUILD_TESTS)
     find_package(GTest REQUIRED)
     include(GoogleTest)
     add_subdirectory(tests)
+endif()
+
+if(CITYLOD_FUZZ)
+    add_subdirectory(fuzz)
 endif()
 
 if(CITYLOD_BUILD_BENCH AND NOT CITYLOD_CORE_ONLY)

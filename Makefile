@@ -7,8 +7,10 @@ WERROR ?= $(if $(CI),ON,OFF)
 CMAKE_FLAGS ?=
 CITYLOD := build/release/tools/citylod
 DEMO_OUT ?= out/demo
+# Seconds each libFuzzer target runs in `make fuzz`.
+FUZZ_SECONDS ?= 60
 
-.PHONY: all bootstrap configure build demo test test-asan format format-check bench bench-peers clean
+.PHONY: all bootstrap configure build demo test test-asan fuzz format format-check bench bench-peers clean
 
 all: build
 
@@ -31,6 +33,14 @@ test-asan: bootstrap
 	cmake --preset asan -DCITYLOD_WERROR=$(WERROR) $(CMAKE_FLAGS)
 	cmake --build --preset asan -j $(JOBS) --target unit_tests
 	ctest --preset asan -j $(JOBS)
+
+# libFuzzer targets (clang, ASan + UBSan) on the readers and the core, FUZZ_SECONDS each; see
+# docs/reliability.md. libFuzzer ships in libclang-rt, which Debian's clang only recommends.
+fuzz:
+	@EXTRA_PACKAGES="clang libclang-rt-14-dev" scripts/bootstrap.sh
+	cmake --preset fuzz $(CMAKE_FLAGS)
+	cmake --build --preset fuzz -j $(JOBS)
+	scripts/fuzz.sh build/fuzz $(FUZZ_SECONDS)
 
 format:
 	@git ls-files '*.h' '*.cpp' | xargs clang-format -i

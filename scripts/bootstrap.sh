@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
     build-essential cmake ninja-build pkg-config git clang-format
     libopenmesh-dev libtbb-dev libgdal-dev gdal-bin libgeographiclib-dev libspdlog-dev nlohmann-json3-dev
-    libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libtinygltf-dev
+    libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libtinygltf-dev python3-jsonschema libssl-dev
 )
 
 # Optional targets add theirs (the peer benchmark: CGAL, meshoptimizer).
@@ -22,6 +22,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
     echo "bootstrap: all ${#packages[@]} packages present"
+    "$(dirname "$0")/install-gltf-validator.sh"
     exit 0
 fi
 
@@ -33,3 +34,4 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 "${sudo_cmd[@]}" apt-get update -qq
 "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+"$(dirname "$0")/install-gltf-validator.sh"

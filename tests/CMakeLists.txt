@@ -27,9 +27,15 @@ citylod_add_test_exe(core_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/core "unit;core
 if(NOT CITYLOD_CORE_ONLY)
     citylod_add_test_exe(config_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/config "unit;config" citylod::config)
     citylod_add_test_exe(tiler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/tiler "unit;tiler" citylod::tiler
-        citylod::synth)
+        citylod::synth GDAL::GDAL nlohmann_json::nlohmann_json)
+    citylod_add_test_exe(gen_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/gen "unit;gen" citylod::gen
+        citylod::synth GDAL::GDAL)
     citylod_add_test_exe(scheduler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/scheduler "unit;scheduler"
-        citylod::scheduler)
+        citylod::scheduler citylod::synth nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
+    target_include_directories(scheduler_tests SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
+    # The output tests that run external validators (node) also carry the integration label.
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+        ${CMAKE_CURRENT_SOURCE_DIR}/unit/scheduler/integration_labels.cmake)
     add_subdirectory(integration)
 endif()
 

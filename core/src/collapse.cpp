@@ -7,18 +7,21 @@
 //   M. Garland, P. Heckbert. Surface simplification using quadric error metrics. SIGGRAPH 1997:
 //     the face-plane quadric, eq. (7)-(9) of Li & Nan, and the border quadrics (section 6.2).
 //
-// The loop is our own over OpenMesh's is_collapse_ok/collapse: OpenMesh's decimater places the kept
-// vertex at an endpoint (or needs a custom module per placement), and cannot express the placement
-// on contour lines and corner points that the region structure gives.
+// The loop is our own on OpenMesh's mesh and kernel: OpenMesh's decimater places the kept vertex at
+// an endpoint (or needs a custom module per placement), and cannot express the placement on contour
+// lines and corner points that the region structure gives. The link condition and the topological
+// collapse are written on OpenMesh's kernel accessors too (detail/collapse_engine_topology.h says
+// why).
 //
-// An edge's candidate (placement and cost) is computed when it is pushed; the checks that depend on
-// the current neighbourhood (topology, flips, quality) run when it is popped. A refused edge leaves
-// the heap but is pushed again with its updated cost as soon as a collapse changes its
-// neighbourhood, so no collapse is lost, and the loop still terminates.
+// An edge's candidate (placement and cost) is computed when it reaches the top of the heap; the
+// checks that depend on the current neighbourhood (topology, flips, quality) run then too. A refused
+// edge leaves the heap but is queued again as soon as a collapse changes its neighbourhood, so no
+// collapse is lost, and the loop still terminates.
 
 #include "citylod/core/collapse.h"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -26,6 +29,7 @@
 #include <queue>
 
 #include "detail/collapse_engine.h"
+#include "detail/stage_invariants.h"
 
 namespace citylod
 {
@@ -111,8 +115,17 @@ Result<CollapseReport> collapse(Mesh& mesh, const Structure& structure,
                                  " vertices");
     }
     const auto start = std::chrono::steady_clock::now();
+#ifndef NDEBUG
+    const bool finite_input = detail::points_finite(mesh);
+#endif
     detail::CollapseEngine engine(mesh, structure, params, locked_vertices, progress);
     CollapseReport report = engine.run(snapshot_vertices);
+    // Debug builds: collapses and snapping keep a finite mesh finite and every face a linked
+    // triangle, and the report describes the mesh left.
+    assert(!finite_input || detail::points_finite(mesh));
+    assert(engine.cancelled() || detail::faces_are_linked_triangles(mesh));
+    assert(engine.cancelled() ||
+           (report.vertices_out == mesh.n_vertices() && report.faces_out == mesh.n_faces()));
     if (engine.cancelled())
     {
         return Status::error(Errc::cancelled, "collapse: cancelled");

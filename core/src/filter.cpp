@@ -9,6 +9,7 @@
 #include "citylod/core/filter.h"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -19,6 +20,7 @@
 #include "detail/filter_grid.h"
 #include "detail/filter_sweeps.h"
 #include "detail/filter_topology.h"
+#include "detail/stage_invariants.h"
 
 namespace citylod
 {
@@ -383,6 +385,8 @@ Result<FilterReport> filter(Mesh& mesh, const FilterParams& params)
         mesh.set_normal(FaceHandle(static_cast<int>(mesh_face)), faces[f].normal);
         report.face_normals[mesh_face] = report.iterations_run > 0 ? filtered[f] : faces[f].normal;
     }
+    // The input was checked finite; the vertex update must keep it so (debug builds).
+    assert(detail::points_finite(mesh));
     return report;
 }
 

@@ -4,7 +4,9 @@
 
 #include "detail/io_build.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "detail/io_guard.h"
 #include "detail/io_readers.h"
@@ -16,6 +18,11 @@ namespace detail
 {
 namespace
 {
+
+// Coordinates beyond this are no survey in metres or millimetres (the Earth is 1.3e7 m across) and
+// would overflow the squares and products of the later stages (face normals, quadrics, moments)
+// into inf/NaN. Chosen by us: 1e15 keeps those below 1e70, far from the double range.
+constexpr double kMaxCoordinate = 1e15;
 
 Status check_soup(const PolygonSoup& soup, std::string_view name, std::vector<std::uint8_t>& used)
 {
@@ -38,6 +45,15 @@ Status check_soup(const PolygonSoup& soup, std::string_view name, std::vector<st
             return Status::error(
                 Errc::invalid_geometry,
                 in_file(name, "vertex " + std::to_string(i) + ": coordinate is NaN or infinite"));
+        }
+        const double largest = std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
+        if (largest > kMaxCoordinate)
+        {
+            char shown[32];
+            std::snprintf(shown, sizeof shown, "%g", largest);
+            return Status::error(Errc::invalid_geometry,
+                                 in_file(name, "vertex " + std::to_string(i) + ": coordinate " +
+                                                   shown + " is beyond 1e15 in magnitude"));
         }
     }
     used.assign(soup.points.size(), 0);

@@ -13,12 +13,14 @@
 #include "citylod/core/segment.h"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <numeric>
 #include <string>
 
 #include "detail/segment_internal.h"
+#include "detail/stage_invariants.h"
 
 namespace citylod
 {
@@ -301,6 +303,11 @@ Result<Structure> segment(Mesh& mesh, std::span<const Vec3d> face_normals,
     }
     stats.contour_seconds = elapsed();
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // Debug builds: one label per face, each naming a region, and contour projection kept the
+    // (checked finite) input finite.
+    assert(structure.face_region.size() == mesh.n_faces());
+    assert(detail::labels_in_range(structure.face_region, structure.regions.size()));
+    assert(detail::points_finite(mesh));
     return structure;
 }
 

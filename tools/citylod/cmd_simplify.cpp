@@ -4,12 +4,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include "citylod/core/io.h"
+#include "citylod/core/metrics.h"
 #include "citylod/core/simplify.h"
 
 #include "cli.h"
@@ -154,6 +156,13 @@ int run_simplify(SimplifyOptions& options)
     spdlog::info("read {}: {} vertices, {} faces", options.input, mesh.n_vertices(),
                  mesh.n_faces());
 
+    // The report measures every output against the input as loaded (before filtering).
+    std::optional<Mesh> input;
+    if (!options.report_path.empty())
+    {
+        input = mesh;
+    }
+
     ProgressLine line;
     const Progress progress{.report = [&line](std::string_view stage, double fraction)
                             {
@@ -178,6 +187,7 @@ int run_simplify(SimplifyOptions& options)
 
     const auto save_start = std::chrono::steady_clock::now();
     nlohmann::json outputs = nlohmann::json::array();
+    std::vector<const Mesh*> output_meshes;
     const WriteOptions write_options{.binary = !options.ascii};
     if (lods.empty())
     {
@@ -189,6 +199,7 @@ int run_simplify(SimplifyOptions& options)
         entry["file"] = options.output;
         entry["max_quadric_error_m"] = report.collapse.max_error_m;
         outputs.push_back(entry);
+        output_meshes.push_back(&mesh);
     }
     else
     {
@@ -206,6 +217,7 @@ int run_simplify(SimplifyOptions& options)
             entry["reached"] = lod.reached;
             entry["max_quadric_error_m"] = lod.max_error_m;
             outputs.push_back(entry);
+            output_meshes.push_back(&lod.mesh);
         }
     }
     const double save_seconds =
@@ -218,6 +230,30 @@ int run_simplify(SimplifyOptions& options)
 
     if (!options.report_path.empty())
     {
+        const auto error_start = std::chrono::steady_clock::now();
+        for (std::size_t k = 0; k < outputs.size(); ++k)
+        {
+            const auto error = measure_surface_error(*input, *output_meshes[k]);
+            if (!error)
+            {
+                return report_failure(
+                    Status{error.status.code, options.input + ": " + error.status.detail});
+            }
+            const double diagonal = error->bbox_diagonal;
+            const DistanceStats& fit = error->reference_to_result;
+            outputs[k]["error"] = {
+                {"mean_m", fit.mean},
+                {"rms_m", fit.rms},
+                {"hausdorff_m", error->hausdorff},
+                {"mean_symmetric_m", error->mean_symmetric},
+                {"mean_pct", percent_of_diagonal(fit.mean, diagonal)},
+                {"rms_pct", percent_of_diagonal(fit.rms, diagonal)},
+                {"hausdorff_pct", percent_of_diagonal(error->hausdorff, diagonal)},
+                {"bbox_diagonal_m", diagonal}};
+        }
+        const double error_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - error_start)
+                .count();
         const CollapseRejections& r = report.collapse.rejected;
         const nlohmann::json json = {
             {"input",
@@ -244,7 +280,8 @@ int run_simplify(SimplifyOptions& options)
               {"filter_s", report.filter_seconds},
               {"segment_s", report.segment_seconds},
               {"collapse_s", report.collapse_seconds},
-              {"save_s", save_seconds}}},
+              {"save_s", save_seconds},
+              {"error_s", error_seconds}}},
         };
         if (Status written = write_file_atomic(options.report_path, json.dump(2) + "\n"); !written)
         {
@@ -291,7 +328,7 @@ void add_simplify_command(CLI::App& app)
                       "Never move or remove border vertices");
     command->add_flag("--ascii", options->ascii, "Write ASCII PLY");
     command->add_option("--report", options->report_path,
-                        "Write a JSON report (counts, planes, timings)");
+                        "Write a JSON report (counts, planes, timings, errors vs the input)");
     options->threads.add_to(*command);
     set_action(*command, options, run_simplify);
 }

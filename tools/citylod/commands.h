@@ -11,5 +11,10 @@ void add_convert_command(CLI::App& app);
 void add_filter_command(CLI::App& app);
 void add_segment_command(CLI::App& app);
 void add_simplify_command(CLI::App& app);
+void add_config_command(CLI::App& app);
+void add_run_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
+void add_gen_command(CLI::App& app);
+void add_split_command(CLI::App& app);
 
 }  // namespace citylod::cli

@@ -1,5 +1,6 @@
 // citylod: feature-preserving simplification of city meshes into georeferenced building LODs.
 
+#include <csignal>
 #include <cstdlib>
 #include <exception>
 
@@ -41,6 +42,9 @@ void setup_logging(int verbosity, bool quiet)
 
 int main(int argc, char** argv)
 {
+    // Over a file-size limit (ulimit -f, batch schedulers) a write fails with EFBIG instead of the
+    // process dying mid-write: the atomic writers then remove their temporary file and report.
+    std::signal(SIGXFSZ, SIG_IGN);
     CLI::App app{
         "citylod: turns dense, noisy city meshes into compact building models that keep their "
         "planar facades, roofs and sharp creases (Li & Nan 2021)."};
@@ -58,6 +62,11 @@ int main(int argc, char** argv)
     citylod::cli::add_filter_command(app);
     citylod::cli::add_segment_command(app);
     citylod::cli::add_simplify_command(app);
+    citylod::cli::add_config_command(app);
+    citylod::cli::add_run_command(app);
+    citylod::cli::add_eval_command(app);
+    citylod::cli::add_gen_command(app);
+    citylod::cli::add_split_command(app);
 
     try
     {

@@ -1,5 +1,14 @@
 #pragma once
 // The edge-collapse engine behind citylod::collapse(): quadrics, candidates, checks and the heap.
+//
+// The hot loop reads the mesh through OpenMesh's inline halfedge accessors and flat arrays of its
+// own (points, per-vertex quadric, lock flag and region summary, per-face region), never through
+// OpenMesh circulators or property look-ups, and allocates nothing per collapse.
+//
+// Edges are evaluated lazily but in exact greedy order: an edge whose neighbourhood changed is
+// queued at a lower bound of its cost (the tie-break term alone) and evaluated when it reaches the
+// top; if its cost then exceeds the new top it goes back at that cost. An edge merged away before
+// its turn is never evaluated. The pops come in the order eager re-evaluation would give.
 
 #include <cstdint>
 #include <span>
@@ -7,6 +16,8 @@
 
 #include "citylod/core/collapse.h"
 
+#include "detail/collapse_engine_math.h"
+#include "detail/collapse_engine_topology.h"
 #include "detail/indexed_heap.h"
 #include "detail/quadric.h"
 
@@ -42,15 +53,81 @@ private:
         bool valid = false;  // false: no placement satisfies the region constraints
     };
 
-    void build_quadrics();
+    // Region summary of a vertex: the one region all its grouped faces belong to, or one of these.
+    static constexpr int kNoRegion = -1;        // no grouped face
+    static constexpr int kSeveralRegions = -2;  // walk the faces to list them
+
+    // The planar regions around one or two vertices, in first-seen order. Vertices touch few
+    // regions; beyond the capacity (pathological fans) further regions are ignored.
+    struct RegionSet
+    {
+        static constexpr int kCapacity = 32;
+        int ids[kCapacity];
+        int size = 0;
+
+        void add(int region)
+        {
+            if (size < kCapacity)
+            {
+                ids[size++] = region;
+            }
+        }
+        [[nodiscard]] bool contains(int region) const
+        {
+            for (int k = 0; k < size; ++k)
+            {
+                if (ids[k] == region)
+                {
+                    return true;
+                }
+            }
+            return false;
+        }
+        void add_unique(int region)
+        {
+            if (!contains(region))
+            {
+                add(region);
+            }
+        }
+    };
+
     [[nodiscard]] bool is_locked(VertexHandle v) const
     {
         return locked_[static_cast<std::size_t>(v.idx())] != 0;
     }
-    void vertex_regions(VertexHandle v, std::vector<int>& regions) const;
+    [[nodiscard]] const Vec3d& point(VertexHandle v) const
+    {
+        return points_[static_cast<std::size_t>(v.idx())];
+    }
+    [[nodiscard]] const Quadric& quadric(VertexHandle v) const
+    {
+        return quadrics_[static_cast<std::size_t>(v.idx())];
+    }
+    [[nodiscard]] int face_region(FaceHandle f) const
+    {
+        return face_region_[static_cast<std::size_t>(f.idx())];
+    }
+
+    void build_quadrics();
+    [[nodiscard]] int region_summary(VertexHandle v) const;
+    void vertex_regions(VertexHandle v, RegionSet& regions) const;
     [[nodiscard]] Candidate evaluate(EdgeHandle e);
+    // A lower bound of the edge's heap key (its tie-break term alone), cheap enough for every
+    // edge: an edge queued with it pops no later than with its true key.
+    [[nodiscard]] double key_bound(EdgeHandle e) const;
+    // Evaluates the edge and stores its placement; false when no placement is valid (the refusal
+    // is counted and the edge deferred).
+    [[nodiscard]] bool reevaluate(EdgeHandle e, double& key);
+    // Evaluates the edge and queues it at its cost.
     void push(EdgeHandle e);
     void defer(EdgeHandle e);
+    // Marks an edge around a collapse for evaluation when it is next popped, queued at its key
+    // bound.
+    void mark_stale(EdgeHandle e);
+    // Evaluates a stale edge just popped. Returns true when it is still the cheapest, false when
+    // it went back into the heap or was deferred.
+    [[nodiscard]] bool refresh(EdgeHandle e);
     // Returns the halfedge to collapse (its to-vertex survives) or an invalid handle, counting the
     // refusal.
     [[nodiscard]] HalfedgeHandle check(EdgeHandle e, const Vec3d& p);
@@ -76,12 +153,18 @@ private:
     const Progress* progress_ = nullptr;
     bool cancelled_ = false;
     std::size_t last_reported_ = 0;
+    // The mesh's own point array: no vertex is added while the engine runs, so it stays put.
+    Vec3d* points_ = nullptr;
     std::vector<std::uint8_t> locked_;
     std::vector<Quadric> quadrics_;
+    std::vector<int> vertex_region_;     // region summary per vertex, see kNoRegion
     std::vector<std::uint8_t> refused_;  // 1 while the edge waits in deferred_
+    std::vector<std::uint8_t> stale_;    // 1: a collapse changed the edge since its evaluation
     std::vector<int> deferred_;
     std::vector<Vec3d> placement_;
     IndexedHeap heap_;
+    LinkCondition link_;
+    TopologicalCollapse collapse_;
     OpenMesh::FPropHandleT<int> region_of_;  // travels with snapshots and garbage collection
     std::vector<int> face_region_;           // the same, flat, for the hot loop
     double mean_edge_m_ = 0.0;
@@ -93,9 +176,6 @@ private:
     std::size_t target_faces_ = 0;
     double max_error_m_ = 0.0;
     CollapseReport report_;
-    mutable std::vector<int> regions_scratch_;
-    std::vector<int> regions_scratch_i_;
-    std::vector<int> regions_scratch_j_;
 };
 
 }  // namespace citylod::detail

@@ -46,11 +46,10 @@ struct Quadric
     }
 
     //! v^T Q v for v = (p, 1): the weighted sum of squared plane distances.
-    [[nodiscard]] double evaluate(const Vec3d& p) const
+    [[nodiscard]] double evaluate(const Vec3d& p) const { return evaluate(p[0], p[1], p[2]); }
+
+    [[nodiscard]] double evaluate(double x, double y, double z) const
     {
-        const double x = p[0];
-        const double y = p[1];
-        const double z = p[2];
         const double value = q[0] * x * x + 2 * q[1] * x * y + 2 * q[2] * x * z + 2 * q[3] * x +
                              q[4] * y * y + 2 * q[5] * y * z + 2 * q[6] * y + q[7] * z * z +
                              2 * q[8] * z + q[9];

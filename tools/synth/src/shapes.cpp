@@ -1,6 +1,7 @@
 // The coarse models: each building is a closed (or, for the plane and the block's ground, open) set
 // of exact polygons. Dimensions are in metres and loosely follow small European houses.
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -8,16 +9,40 @@
 
 #include "coarse.h"
 
-namespace citylod::synth::detail
+namespace citylod::synth
 {
 
-void CoarseModel::add(std::vector<Vec3d> loop, int surface, const Vec3d& outward_hint)
+int PolygonModel::add_plane()
+{
+    surfaces.push_back(Surface{});
+    surface_plane.push_back(plane_count++);
+    surface_edge_length.push_back(0.0);
+    return static_cast<int>(surfaces.size()) - 1;
+}
+
+int PolygonModel::add_curved(const Surface& surface)
+{
+    surfaces.push_back(surface);
+    surface_plane.push_back(-1);
+    surface_edge_length.push_back(0.0);
+    return static_cast<int>(surfaces.size()) - 1;
+}
+
+int PolygonModel::add_unlabelled_plane()
+{
+    surfaces.push_back(Surface{});
+    surface_plane.push_back(-1);
+    surface_edge_length.push_back(0.0);
+    return static_cast<int>(surfaces.size()) - 1;
+}
+
+void PolygonModel::add(std::vector<Vec3d> loop, int surface, const Vec3d& outward_hint, int part)
 {
     if (OpenMesh::dot(newell_normal(loop), outward_hint) < 0.0)
     {
         std::reverse(loop.begin(), loop.end());
     }
-    polygons.push_back(CoarsePolygon{std::move(loop), surface});
+    polygons.push_back(ModelPolygon{std::move(loop), surface, part});
 }
 
 Vec3d project_onto(const Surface& surface, const Vec3d& p)
@@ -63,6 +88,8 @@ Vec3d project_onto(const Surface& surface, const Vec3d& p)
     return p;
 }
 
+namespace detail
+{
 namespace
 {
 
@@ -70,7 +97,7 @@ const Vec3d kUp(0, 0, 1);
 const Vec3d kDown(0, 0, -1);
 
 // Four walls of an axis-aligned box from z0 to z1.
-void add_box_walls(CoarseModel& m, double x0, double y0, double x1, double y1, double z0, double z1)
+void add_box_walls(PolygonModel& m, double x0, double y0, double x1, double y1, double z0, double z1)
 {
     m.add({{x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1}}, m.add_plane(), Vec3d(0, -1, 0));
     m.add({{x0, y1, z0}, {x1, y1, z0}, {x1, y1, z1}, {x0, y1, z1}}, m.add_plane(), Vec3d(0, 1, 0));
@@ -78,14 +105,14 @@ void add_box_walls(CoarseModel& m, double x0, double y0, double x1, double y1, d
     m.add({{x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1}}, m.add_plane(), Vec3d(1, 0, 0));
 }
 
-void add_rectangle_z(CoarseModel& m, double x0, double y0, double x1, double y1, double z,
+void add_rectangle_z(PolygonModel& m, double x0, double y0, double x1, double y1, double z,
                      int surface, const Vec3d& hint)
 {
     m.add({{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}}, surface, hint);
 }
 
 // A flat disk as a triangle fan around its centre, so the densified disk has well-shaped triangles.
-void add_disk(CoarseModel& m, const Vec3d& centre, double radius, int segments, int surface,
+void add_disk(PolygonModel& m, const Vec3d& centre, double radius, int segments, int surface,
               const Vec3d& hint)
 {
     for (int i = 0; i < segments; ++i)
@@ -100,25 +127,25 @@ void add_disk(CoarseModel& m, const Vec3d& centre, double radius, int segments, 
 
 }  // namespace
 
-CoarseModel make_plane_patch()
+PolygonModel make_plane_patch()
 {
-    CoarseModel m;
+    PolygonModel m;
     add_rectangle_z(m, 0, 0, 10, 10, 0, m.add_plane(), kUp);
     return m;
 }
 
-CoarseModel make_flat_box()
+PolygonModel make_flat_box()
 {
-    CoarseModel m;
+    PolygonModel m;
     add_rectangle_z(m, 0, 0, 10, 8, 0, m.add_plane(), kDown);
     add_rectangle_z(m, 0, 0, 10, 8, 6, m.add_plane(), kUp);
     add_box_walls(m, 0, 0, 10, 8, 0, 6);
     return m;
 }
 
-CoarseModel make_gable_house()
+PolygonModel make_gable_house()
 {
-    CoarseModel m;
+    PolygonModel m;
     add_rectangle_z(m, 0, 0, 10, 8, 0, m.add_plane(), kDown);
     m.add({{0, 0, 0}, {10, 0, 0}, {10, 0, 5}, {0, 0, 5}}, m.add_plane(), Vec3d(0, -1, 0));
     m.add({{0, 8, 0}, {10, 8, 0}, {10, 8, 5}, {0, 8, 5}}, m.add_plane(), Vec3d(0, 1, 0));
@@ -130,9 +157,9 @@ CoarseModel make_gable_house()
     return m;
 }
 
-CoarseModel make_hip_house()
+PolygonModel make_hip_house()
 {
-    CoarseModel m;
+    PolygonModel m;
     add_rectangle_z(m, 0, 0, 12, 8, 0, m.add_plane(), kDown);
     add_box_walls(m, 0, 0, 12, 8, 0, 5);
     m.add({{0, 0, 5}, {12, 0, 5}, {8, 4, 8}, {4, 4, 8}}, m.add_plane(), Vec3d(0, -1, 1));
@@ -142,10 +169,10 @@ CoarseModel make_hip_house()
     return m;
 }
 
-CoarseModel make_l_shape()
+PolygonModel make_l_shape()
 {
     // Wing A: x 0..10, y 0..6, 8 m high; wing B: x 0..4, y 6..12, 5 m high.
-    CoarseModel m;
+    PolygonModel m;
     m.add({{0, 0, 0}, {10, 0, 0}, {10, 6, 0}, {4, 6, 0}, {4, 12, 0}, {0, 12, 0}}, m.add_plane(),
           kDown);
     add_rectangle_z(m, 0, 0, 10, 6, 8, m.add_plane(), kUp);
@@ -161,12 +188,12 @@ CoarseModel make_l_shape()
     return m;
 }
 
-CoarseModel make_dormer_house()
+PolygonModel make_dormer_house()
 {
     // The gable house with two flat-roofed dormers on the south slope and a chimney on the north
     // slope. The roof planes are cut into strips around the openings; collinear vertices on the
     // strip borders keep the model conforming.
-    CoarseModel m;
+    PolygonModel m;
     const auto south_z = [](double y) { return 5.0 + 0.75 * y; };
     const auto north_z = [](double y) { return 8.0 - 0.75 * (y - 4.0); };
     add_rectangle_z(m, 0, 0, 10, 8, 0, m.add_plane(), kDown);
@@ -244,9 +271,9 @@ CoarseModel make_dormer_house()
     return m;
 }
 
-CoarseModel make_tower()
+PolygonModel make_tower()
 {
-    CoarseModel m;
+    PolygonModel m;
     const int segments = 24;
     const double radius = 4.0;
     const double height = 15.0;
@@ -265,10 +292,10 @@ CoarseModel make_tower()
     return m;
 }
 
-CoarseModel make_dome()
+PolygonModel make_dome()
 {
     // A cylindrical drum (radius 5, 6 m) under a hemispherical dome.
-    CoarseModel m;
+    PolygonModel m;
     const int segments = 24;
     const int rings = 6;
     const double radius = 5.0;
@@ -316,12 +343,12 @@ CoarseModel make_dome()
     return m;
 }
 
-CoarseModel make_block()
+PolygonModel make_block()
 {
     // Four touching houses along x (8 m wide, 10 m deep, flat roofs of different heights) standing
     // on a ground plane with a 5 m margin. Like a photogrammetric mesh, the block is one surface:
     // no party walls inside, the exposed steps between roofs are walls of their own.
-    CoarseModel m;
+    PolygonModel m;
     const double heights[4] = {9.0, 6.0, 11.0, 7.0};
     const double width = 8.0;
     const double depth = 10.0;
@@ -359,9 +386,9 @@ CoarseModel make_block()
     return m;
 }
 
-CoarseModel make_torus()
+PolygonModel make_torus()
 {
-    CoarseModel m;
+    PolygonModel m;
     const int nu = 16;
     const int nv = 8;
     const double major = 3.0;
@@ -393,4 +420,42 @@ CoarseModel make_torus()
     return m;
 }
 
-}  // namespace citylod::synth::detail
+PolygonModel make_faceted_torus()
+{
+    // A polyhedral torus: a square cross-section (radii 2..4 m, 2 m high) swept around the z axis
+    // in 12 steps. Every quad between two steps is planar (an isosceles trapezoid), so the truth is
+    // 24 wall planes plus the top and bottom annuli: 26 planes on 48 corners, which a simplifier
+    // can reach at about the 50 vertices of the paper's Table 3 (our reading of its torus).
+    PolygonModel m;
+    const int sectors = 12;
+    const double inner = 2.0;
+    const double outer = 4.0;
+    const double height = 2.0;
+    const int top = m.add_plane();
+    const int bottom = m.add_plane();
+    const auto at = [&](int i, double radius, double z)
+    {
+        const double a = 2.0 * std::numbers::pi * (i % sectors) / sectors;
+        return Vec3d(radius * std::cos(a), radius * std::sin(a), z);
+    };
+    for (int i = 0; i < sectors; ++i)
+    {
+        const double mid = 2.0 * std::numbers::pi * (i + 0.5) / sectors;
+        const Vec3d radial(std::cos(mid), std::sin(mid), 0.0);
+        m.add({at(i, inner, height), at(i + 1, inner, height), at(i + 1, outer, height),
+               at(i, outer, height)},
+              top, kUp);
+        m.add({at(i, inner, 0.0), at(i + 1, inner, 0.0), at(i + 1, outer, 0.0), at(i, outer, 0.0)},
+              bottom, kDown);
+        m.add({at(i, outer, 0.0), at(i + 1, outer, 0.0), at(i + 1, outer, height),
+               at(i, outer, height)},
+              m.add_plane(), radial);
+        m.add({at(i, inner, 0.0), at(i + 1, inner, 0.0), at(i + 1, inner, height),
+               at(i, inner, height)},
+              m.add_plane(), -radial);
+    }
+    return m;
+}
+
+}  // namespace detail
+}  // namespace citylod::synth

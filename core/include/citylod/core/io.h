@@ -109,7 +109,7 @@ struct LoadedMesh
 //! - unknown_format: the extension names no supported format;
 //! - parse_error: malformed, truncated, garbage, bad or out-of-range indices, faces with < 3
 //! corners;
-//! - invalid_geometry: NaN or infinite coordinates;
+//! - invalid_geometry: NaN or infinite coordinates, or coordinates beyond 1e15 in magnitude;
 //! - empty_mesh: an empty file, or no face (left after dropping degenerate and duplicate ones);
 //! - bad_params: see validate(ReadOptions);
 //! with one detail line "<file>:<line>: <problem>" (text formats) or "<file>: <element>:

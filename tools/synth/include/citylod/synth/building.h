@@ -7,6 +7,7 @@
 //! facet or along their crease), and perturbed with Gaussian noise along the vertex normal. The
 //! same spec and seed give the same mesh on every machine: the generator uses its own portable RNG.
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -27,7 +28,10 @@ enum class Shape
     tower,    //!< a faceted cylinder tower with a flat roof (curved: should mostly stay ungrouped)
     dome,     //!< a box with a hemispherical dome on top (curved)
     block,    //!< a row of touching houses of different heights on a ground plane
-    torus,    //!< the paper's noisy torus (Table 3): no planes at all
+    torus,    //!< a smooth torus: no planes at all
+    //! A polyhedral torus (26 planes, 48 corners): our reading of the paper's noisy torus of
+    //! Table 3, see paper_torus_spec().
+    faceted_torus,
 };
 
 [[nodiscard]] const char* to_string(Shape shape);
@@ -42,7 +46,18 @@ struct BuildingSpec
     double jitter_ratio =
         0.3;  //!< tangential jitter (irregular triangulation), fraction of the edge length
     std::uint64_t seed = 1;
+    //! > 0: densify to exactly this many vertices (longest edges first) instead of to
+    //! edge_length_m; the paper's torus has 2686.
+    std::size_t target_vertices = 0;
+    std::size_t outlier_count = 0;     //!< vertices of the noisy mesh moved far along their normal
+    double outlier_offset_ratio = 3.0;  //!< outlier offset, as a fraction of the mean edge length
 };
+
+//! The paper's noisy torus (Table 3: 2,686 vertices, noise 30 % of the mean edge; it is simplified
+//! to 50 vertices there). Table 3's torus has sharp features ("clean sharp features", "offset in
+//! the corners", and errors far below what 50 vertices allow on a smooth torus), so it is read as
+//! the faceted torus.
+[[nodiscard]] BuildingSpec paper_torus_spec(std::uint64_t seed = 1);
 
 struct TruthPlane
 {

@@ -1,6 +1,7 @@
 #pragma once
-// A small portable RNG: std::normal_distribution differs between standard libraries, and generated
-// test data must be the same on every machine.
+//! \file random.h
+//! A small portable RNG: std::normal_distribution differs between standard libraries, and generated
+//! test data must be the same on every machine.
 
 #include <cmath>
 #include <cstdint>

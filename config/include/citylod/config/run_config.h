@@ -1,0 +1,117 @@
+#pragma once
+//! \file run_config.h
+//! The run configuration of `citylod run`: one JSON document (docs/config.md, schema in
+//! docs/config.schema.json) parsed into these structs. Defaults are the paper's values for the core
+//! parameters (SimplifyParams) and documented choices for the rest.
+
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "citylod/core/simplify.h"
+
+namespace citylod::config
+{
+
+enum class SplitStrategy
+{
+    components,  //!< connected components after seam welding
+    footprints,  //!< clipped by 2D building footprints
+};
+
+enum class OutputFormat
+{
+    obj,
+    ply,
+};
+
+[[nodiscard]] const char* to_string(SplitStrategy strategy);
+[[nodiscard]] const char* to_string(OutputFormat format);
+[[nodiscard]] const char* extension(OutputFormat format);  //!< ".obj", ".ply"
+
+struct InputConfig
+{
+    //! A mesh file or the folder of a tiled export; relative paths are relative to the folder of the
+    //! config file (RunConfig::base_dir).
+    std::filesystem::path path;
+};
+
+struct GeoreferenceConfig
+{
+    //! "EPSG:nnnn", a WKT or "ENU:lat,lon"; empty = from the input's sidecars.
+    std::string crs;
+    //! Offset of the input's coordinates in the CRS; unset = from the sidecars (or 0).
+    std::optional<std::array<double, 3>> origin;
+    //! Accept an input without any georeference (outputs get no WGS84 boxes).
+    bool allow_local = false;
+};
+
+struct SplitConfig
+{
+    SplitStrategy strategy = SplitStrategy::components;
+    std::filesystem::path footprints;  //!< GeoPackage, Shapefile, GeoJSON or FlatGeobuf
+    std::string id_field;              //!< footprint attribute holding the building id; empty = FID
+    double margin_m = 0.0;             //!< buffer of each footprint before clipping
+    double weld_tolerance_m = 0.0;     //!< seam welding; 0 = derived from the data
+    double min_component_area_m2 = 0.0;  //!< smaller components are clutter; 0 = derived
+    bool keep_small_components = false;
+    bool split_ground = false;  //!< cut the terrain off by height above ground (components)
+};
+
+struct OutputConfig
+{
+    //! Output folder; relative paths are relative to RunConfig::base_dir.
+    std::filesystem::path folder = "out";
+    //! One mesh per building and LOD in each format; the first is the manifest's `file`.
+    std::vector<OutputFormat> formats{OutputFormat::obj};
+    bool ply_binary = true;  //!< PLY only: binary little endian (doubles), else ASCII
+    //! Reassemble each input tile from its buildings' LODs and its simplified terrain remainder.
+    bool tiles = true;
+};
+
+struct LimitsConfig
+{
+    //! Wall-clock limit for one building; 0 = none. Checked between the core's stages.
+    double building_seconds = 0.0;
+    //! Estimated memory limit for one building (from its face count); 0 = none.
+    double building_memory_mb = 0.0;
+};
+
+//! Which part of the city this job builds (per-tile LOD jobs). Not part of the run id: jobs over
+//! disjoint selections merge into the manifest of the whole city.
+struct SelectConfig
+{
+    std::vector<std::string> tiles;              //!< tile names; empty = every tile
+    std::optional<std::array<double, 4>> bbox;  //!< minx, miny, maxx, maxy in the run CRS
+};
+
+struct RunConfig
+{
+    InputConfig input;
+    GeoreferenceConfig georeference;
+    SplitConfig split;
+    SimplifyParams simplify;  //!< the paper's defaults
+    //! The LOD chain taken in one collapse pass; numbered from finest (lod0) to coarsest.
+    std::vector<LodTarget> lods{{LodTarget::Kind::ratio, 0.1}, {LodTarget::Kind::automatic, 0.0}};
+    OutputConfig output;
+    std::optional<int> threads;   //!< unset = SLURM_CPUS_PER_TASK when set, else all cores
+    double memory_budget_mb = 0;  //!< buildings in flight stay under this; 0 = half the RAM
+    LimitsConfig limits;
+    //! Retry a building whose simplification fails with the plain Garland-Heckbert quadric and no
+    //! segmentation.
+    bool fallback_gh = true;
+    //! Shards of a cluster run (citylod plan); 0 = sized from the city.
+    int shards = 0;
+    SelectConfig select;
+
+    //! Folder relative paths are resolved against (the config file's folder); not serialized.
+    std::filesystem::path base_dir;
+
+    //! \p path made absolute against base_dir (unchanged when already absolute or empty).
+    [[nodiscard]] std::filesystem::path resolve(const std::filesystem::path& path) const;
+};
+
+}  // namespace citylod::config

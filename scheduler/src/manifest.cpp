@@ -1,0 +1,188 @@
+#include "citylod/scheduler/manifest.h"
+
+#include <algorithm>
+#include <map>
+
+#include "detail/manifest_document.h"
+
+namespace citylod::scheduler
+{
+namespace detail
+{
+namespace
+{
+
+using OrderedJson = nlohmann::ordered_json;
+
+void sort_by(std::vector<OrderedJson>& items, const char* key)
+{
+    std::sort(items.begin(), items.end(),
+              [key](const OrderedJson& a, const OrderedJson& b)
+              { return a[key].get<std::string>() < b[key].get<std::string>(); });
+}
+
+void strip_timing(OrderedJson& value)
+{
+    if (value.is_object())
+    {
+        value.erase("timing");
+        for (auto& [key, item] : value.items())
+        {
+            strip_timing(item);
+        }
+    }
+    else if (value.is_array())
+    {
+        for (auto& item : value)
+        {
+            strip_timing(item);
+        }
+    }
+}
+
+}  // namespace
+
+OrderedJson assemble_manifest(const OrderedJson& header, std::vector<OrderedJson> buildings,
+                              std::vector<OrderedJson> tiles, OrderedJson timing)
+{
+    sort_by(buildings, "id");
+    sort_by(tiles, "name");
+    std::size_t ok = 0;
+    std::size_t fallbacks = 0;
+    for (const OrderedJson& building : buildings)
+    {
+        ok += building["status"] == "ok" ? 1U : 0U;
+        fallbacks += building.contains("fallback") && !building["fallback"].is_null() ? 1U : 0U;
+    }
+    OrderedJson manifest = OrderedJson::object();
+    for (const char* key :
+         {"format", "format_version", "run_id", "tool_version", "crs", "inputs", "parameters"})
+    {
+        manifest[key] = header.contains(key) ? header[key] : OrderedJson();
+    }
+    manifest["summary"] = {{"buildings", buildings.size()},
+                           {"ok", ok},
+                           {"failed", buildings.size() - ok},
+                           {"fallbacks", fallbacks},
+                           {"tiles", tiles.size()}};
+    manifest["buildings"] = std::move(buildings);
+    manifest["tiles"] = std::move(tiles);
+    manifest["timing"] = std::move(timing);
+    return manifest;
+}
+
+OrderedJson manifest_document(const RunIdentity& identity, const std::string& tool_version,
+                              std::vector<OrderedJson> buildings, std::vector<OrderedJson> tiles,
+                              OrderedJson timing)
+{
+    OrderedJson header = OrderedJson::object();
+    header["format"] = kManifestFormat;
+    header["format_version"] = kManifestVersion;
+    header["run_id"] = identity.run_id;
+    header["tool_version"] = tool_version;
+    header["crs"] = identity.crs;
+    header["inputs"] = identity.inputs;
+    header["parameters"] = identity.parameters;
+    return assemble_manifest(header, std::move(buildings), std::move(tiles), std::move(timing));
+}
+
+std::string dump_manifest(const OrderedJson& manifest)
+{
+    return manifest.dump(2) + "\n";
+}
+
+}  // namespace detail
+
+Result<std::string> without_timing(std::string_view manifest_json)
+{
+    auto document = nlohmann::ordered_json::parse(manifest_json, nullptr, false);
+    if (document.is_discarded())
+    {
+        return Status::error(Errc::parse_error, "manifest: not valid JSON");
+    }
+    detail::strip_timing(document);
+    return detail::dump_manifest(document);
+}
+
+Result<std::string> merge_manifests(std::span<const std::string> manifests)
+{
+    using OrderedJson = nlohmann::ordered_json;
+    if (manifests.empty())
+    {
+        return Status::error(Errc::bad_params, "merge: no manifest given");
+    }
+    OrderedJson header;
+    std::map<std::string, OrderedJson> buildings;
+    std::map<std::string, OrderedJson> tiles;
+    double seconds = 0.0;
+    const auto same_apart_from_timing = [](OrderedJson a, OrderedJson b)
+    {
+        detail::strip_timing(a);
+        detail::strip_timing(b);
+        return a == b;
+    };
+    for (std::size_t i = 0; i < manifests.size(); ++i)
+    {
+        auto document = OrderedJson::parse(manifests[i], nullptr, false);
+        const std::string name = "manifest " + std::to_string(i + 1);
+        if (document.is_discarded() || !document.is_object() ||
+            document.value("format", "") != std::string(kManifestFormat) ||
+            !document.contains("buildings") || !document["buildings"].is_array())
+        {
+            return Status::error(Errc::parse_error, name + ": not a citylod manifest");
+        }
+        if (i == 0)
+        {
+            header = document;
+        }
+        else if (document["run_id"] != header["run_id"])
+        {
+            return Status::error(Errc::bad_params,
+                                 name + ": run id " + document["run_id"].dump() +
+                                     " differs from " + header["run_id"].dump() +
+                                     " (not a job of the same city and parameters)");
+        }
+        for (auto& building : document["buildings"])
+        {
+            const std::string id = building["id"].get<std::string>();
+            auto [it, added] = buildings.emplace(id, building);
+            if (!added && !same_apart_from_timing(it->second, building))
+            {
+                return Status::error(Errc::bad_params,
+                                     name + ": building '" + id + "' differs from another job's");
+            }
+        }
+        if (document.contains("tiles") && document["tiles"].is_array())
+        {
+            for (auto& tile : document["tiles"])
+            {
+                const std::string tile_name = tile["name"].get<std::string>();
+                auto [it, added] = tiles.emplace(tile_name, tile);
+                if (!added && !same_apart_from_timing(it->second, tile))
+                {
+                    return Status::error(Errc::bad_params, name + ": tile '" + tile_name +
+                                                               "' differs from another job's");
+                }
+            }
+        }
+        if (document.contains("timing") && document["timing"].contains("total_s"))
+        {
+            seconds += document["timing"]["total_s"].get<double>();
+        }
+    }
+    std::vector<OrderedJson> building_list;
+    for (auto& [id, building] : buildings)
+    {
+        building_list.push_back(std::move(building));
+    }
+    std::vector<OrderedJson> tile_list;
+    for (auto& [name, tile] : tiles)
+    {
+        tile_list.push_back(std::move(tile));
+    }
+    const OrderedJson timing = {{"total_s", seconds}};
+    return detail::dump_manifest(detail::assemble_manifest(header, std::move(building_list),
+                                                           std::move(tile_list), timing));
+}
+
+}  // namespace citylod::scheduler

@@ -1,0 +1,672 @@
+#include "citylod/scheduler/output_cityjson.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
+
+#include <nlohmann/json.hpp>
+
+#include "citylod/core/io.h"
+
+#include "detail/output_surfaces.h"
+
+namespace citylod::scheduler
+{
+namespace
+{
+
+using Json = nlohmann::ordered_json;
+using IntVertex = std::array<std::int64_t, 3>;
+
+struct IntVertexHash
+{
+    std::size_t operator()(const IntVertex& v) const noexcept
+    {
+        std::uint64_t h = 1469598103934665603ULL;
+        for (const std::int64_t c : v)
+        {
+            h ^= static_cast<std::uint64_t>(c);
+            h *= 1099511628211ULL;
+        }
+        return static_cast<std::size_t>(h);
+    }
+};
+
+// Integer vertices and their index, in order of first use.
+class VertexPool
+{
+public:
+    std::uint32_t index(const IntVertex& v)
+    {
+        const auto [it, inserted] = index_.try_emplace(v, static_cast<std::uint32_t>(list_.size()));
+        if (inserted)
+        {
+            list_.push_back(v);
+        }
+        return it->second;
+    }
+    [[nodiscard]] const std::vector<IntVertex>& list() const { return list_; }
+
+private:
+    std::unordered_map<IntVertex, std::uint32_t, IntVertexHash> index_;
+    std::vector<IntVertex> list_;
+};
+
+constexpr std::array<const char*, 20> kLods = {"0",   "1",   "2",   "3",   "0.0", "0.1", "0.2",
+                                               "0.3", "1.0", "1.1", "1.2", "1.3", "2.0", "2.1",
+                                               "2.2", "2.3", "3.0", "3.1", "3.2", "3.3"};
+
+std::vector<CityJsonLod> effective_lods(const CityJsonOptions& options)
+{
+    if (options.lods.empty())
+    {
+        return {CityJsonLod{}};
+    }
+    return options.lods;
+}
+
+Status check_options(const CityJsonOptions& options)
+{
+    if (!(options.scale_m > 0.0) || !std::isfinite(options.scale_m))
+    {
+        return Status::error(Errc::bad_params, "cityjson scale must be finite and > 0, got " +
+                                                   std::to_string(options.scale_m));
+    }
+    for (const CityJsonLod& lod : effective_lods(options))
+    {
+        if (std::find(kLods.begin(), kLods.end(), lod.label) == kLods.end())
+        {
+            return Status::error(Errc::bad_params,
+                                 "cityjson lod '" + lod.label +
+                                     "' is not a CityJSON LoD (0..3 or 0.0..3.3, e.g. 2.2)");
+        }
+    }
+    if (options.translate)
+    {
+        for (const double t : *options.translate)
+        {
+            if (!std::isfinite(t))
+            {
+                return Status::error(Errc::bad_params, "cityjson translate must be finite");
+            }
+        }
+    }
+    return detail::check_surface_params(options.surfaces);
+}
+
+std::string dump(const Json& json)
+{
+    return json.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+Json header_json(const tiler::GeoReference& georef, const CityJsonTransform& transform,
+                 const CityJsonOptions& options, const std::array<double, 6>* extent)
+{
+    Json header;
+    header["type"] = "CityJSON";
+    header["version"] = "2.0";
+    header["transform"] = {{"scale", transform.scale}, {"translate", transform.translate}};
+    Json metadata = Json::object();
+    const std::string crs = reference_system_uri(georef);
+    if (!crs.empty())
+    {
+        metadata["referenceSystem"] = crs;
+    }
+    if (extent != nullptr)
+    {
+        metadata["geographicalExtent"] = *extent;
+    }
+    if (!options.title.empty())
+    {
+        metadata["title"] = options.title;
+    }
+    if (!metadata.empty())
+    {
+        header["metadata"] = std::move(metadata);
+    }
+    header["CityObjects"] = Json::object();
+    header["vertices"] = Json::array();
+    return header;
+}
+
+struct Feature
+{
+    Json object;  // the CityObject
+    std::vector<IntVertex> vertices;
+};
+
+Result<Feature> build_feature(const BuildingOutput& building, const tiler::GeoReference& georef,
+                              const CityJsonTransform& transform, const CityJsonOptions& options,
+                              CityJsonReport& report)
+{
+    Feature feature;
+    VertexPool pool;
+    Json geometries = Json::array();
+    for (const CityJsonLod& wanted : effective_lods(options))
+    {
+        const auto count = static_cast<int>(building.lods.size());
+        const int index = wanted.index < 0 ? count + wanted.index : wanted.index;
+        if (index < 0 || index >= count)
+        {
+            return Status::error(Errc::bad_params, "building '" + building.id + "' has no LOD " +
+                                                       std::to_string(wanted.index) + " (it has " +
+                                                       std::to_string(count) + ")");
+        }
+        const LodOutput& lod = building.lods[static_cast<std::size_t>(index)];
+        const std::string what = "building '" + building.id + "' LOD " + std::to_string(index);
+        Status status = detail::check_lod(lod, what);
+        if (!status.ok())
+        {
+            return status;
+        }
+        const Mesh& mesh = *lod.mesh;
+        const detail::SurfaceSet surfaces = detail::build_surfaces(
+            lod, detail::local_ground_z(building, lod, georef.origin[2]), options.surfaces);
+
+        // Mesh vertex -> integer vertex index, quantised on the CRS grid of the transform.
+        const Vec3d origin = mesh_origin(mesh);
+        std::vector<std::uint32_t> vertex_index(mesh.n_vertices());
+        for (const auto vertex : mesh.vertices())
+        {
+            IntVertex q{};
+            for (int axis = 0; axis < 3; ++axis)
+            {
+                const double offset = (georef.origin[static_cast<std::size_t>(axis)] -
+                                       transform.translate[static_cast<std::size_t>(axis)]) +
+                                      origin[axis] + mesh.point(vertex)[axis];
+                const double steps =
+                    std::round(offset / transform.scale[static_cast<std::size_t>(axis)]);
+                if (!(std::abs(steps) < 9.0e15))
+                {
+                    return Status::error(Errc::invalid_geometry,
+                                         what +
+                                             ": a vertex is too far from the transform's "
+                                             "translate to be written as an integer");
+                }
+                q[static_cast<std::size_t>(axis)] = static_cast<std::int64_t>(steps);
+            }
+            vertex_index[static_cast<std::size_t>(vertex.idx())] = pool.index(q);
+        }
+
+        Json boundaries = Json::array();
+        Json values = Json::array();
+        Json surface_types = Json::array();
+        std::array<int, 4> surface_slot{-1, -1, -1, -1};
+        for (const detail::OutputPolygon& polygon : surfaces.polygons)
+        {
+            Json rings = Json::array();
+            bool outer_lost = false;
+            for (std::size_t r = 0; r < polygon.rings.size(); ++r)
+            {
+                std::vector<std::uint32_t> ring;
+                for (const std::uint32_t v : polygon.rings[r])
+                {
+                    const std::uint32_t q = vertex_index[v];
+                    if (ring.empty() || ring.back() != q)
+                    {
+                        ring.push_back(q);
+                    }
+                }
+                while (ring.size() > 1 && ring.front() == ring.back())
+                {
+                    ring.pop_back();
+                }
+                if (ring.size() < 3)
+                {
+                    if (r == 0)
+                    {
+                        outer_lost = true;
+                        break;
+                    }
+                    continue;
+                }
+                rings.push_back(ring);
+            }
+            if (outer_lost)
+            {
+                report.degenerate_faces_dropped += polygon.triangles;
+                continue;
+            }
+            const auto type = static_cast<std::size_t>(polygon.surface);
+            if (surface_slot[type] < 0)
+            {
+                surface_slot[type] = static_cast<int>(surface_types.size());
+                surface_types.push_back({{"type", to_cityjson_type(polygon.surface)}});
+            }
+            values.push_back(surface_slot[type]);
+            ++report.polygons;
+            if (polygon.triangles > 1)
+            {
+                ++report.merged_polygons;
+            }
+            if (rings.size() > 1)
+            {
+                ++report.polygons_with_holes;
+            }
+            boundaries.push_back(std::move(rings));
+        }
+        report.regions_split += surfaces.regions_split;
+        if (boundaries.empty())
+        {
+            return Status::error(Errc::invalid_geometry,
+                                 what + ": no surface is left after quantisation to " +
+                                     std::to_string(transform.scale[0]) + " m");
+        }
+        Json geometry;
+        const bool solid = options.solids && surfaces.closed;
+        geometry["type"] = solid ? "Solid" : "MultiSurface";
+        geometry["lod"] = wanted.label;
+        if (solid)
+        {
+            geometry["boundaries"] = Json::array({std::move(boundaries)});
+            geometry["semantics"] = {{"surfaces", std::move(surface_types)},
+                                     {"values", Json::array({std::move(values)})}};
+            ++report.solids;
+        }
+        else
+        {
+            geometry["boundaries"] = std::move(boundaries);
+            geometry["semantics"] = {{"surfaces", std::move(surface_types)},
+                                     {"values", std::move(values)}};
+            ++report.multi_surfaces;
+        }
+        ++report.geometries;
+        geometries.push_back(std::move(geometry));
+    }
+    feature.object["type"] = "Building";
+    if (!building.attributes.empty())
+    {
+        Json attributes = Json::object();
+        for (const auto& [name, value] : building.attributes)
+        {
+            attributes[name] = value;
+        }
+        feature.object["attributes"] = std::move(attributes);
+    }
+    feature.object["geometry"] = std::move(geometries);
+    feature.vertices = pool.list();
+    ++report.buildings;
+    return feature;
+}
+
+Json feature_json(const std::string& id, Feature feature)
+{
+    Json line;
+    line["type"] = "CityJSONFeature";
+    line["id"] = id;
+    line["CityObjects"] = Json::object();
+    line["CityObjects"][id] = std::move(feature.object);
+    line["vertices"] = std::move(feature.vertices);
+    return line;
+}
+
+Result<CityJsonTransform> make_transform(std::span<const BuildingOutput> buildings,
+                                         const tiler::GeoReference& georef,
+                                         const CityJsonOptions& options)
+{
+    CityJsonTransform transform;
+    transform.scale = {options.scale_m, options.scale_m, options.scale_m};
+    if (options.translate)
+    {
+        transform.translate = *options.translate;
+        return transform;
+    }
+    std::array<double, 3> low{std::numeric_limits<double>::infinity(),
+                              std::numeric_limits<double>::infinity(),
+                              std::numeric_limits<double>::infinity()};
+    for (const BuildingOutput& building : buildings)
+    {
+        for (const LodOutput& lod : building.lods)
+        {
+            if (lod.mesh == nullptr || lod.mesh->n_vertices() == 0)
+            {
+                continue;
+            }
+            const BoundingBox box = bounding_box(*lod.mesh);
+            const Vec3d origin = mesh_origin(*lod.mesh);
+            for (std::size_t axis = 0; axis < 3; ++axis)
+            {
+                const int a = static_cast<int>(axis);
+                low[axis] = std::min(low[axis], georef.origin[axis] + origin[a] + box.min[a]);
+            }
+        }
+    }
+    for (std::size_t axis = 0; axis < 3; ++axis)
+    {
+        transform.translate[axis] = std::isfinite(low[axis]) ? std::floor(low[axis]) : 0.0;
+    }
+    return transform;
+}
+
+void remap_indices(Json& node, const std::vector<std::uint32_t>& map)
+{
+    if (node.is_array())
+    {
+        for (Json& child : node)
+        {
+            remap_indices(child, map);
+        }
+    }
+    else if (node.is_number_integer())
+    {
+        node = map[node.get<std::size_t>()];
+    }
+}
+
+// Merges features (vertices local to each) into one CityJSON object with shared vertices.
+Result<Json> merge_features(Json header, std::vector<Json> features)
+{
+    VertexPool pool;
+    Json& objects = header["CityObjects"];
+    for (std::size_t f = 0; f < features.size(); ++f)
+    {
+        Json& feature = features[f];
+        const std::string where = "feature line " + std::to_string(f + 2);
+        if (!feature.is_object() || feature.value("type", "") != "CityJSONFeature" ||
+            !feature.contains("CityObjects") || !feature["CityObjects"].is_object() ||
+            !feature.contains("vertices") || !feature["vertices"].is_array())
+        {
+            return Status::error(Errc::parse_error,
+                                 where + ": not a CityJSONFeature with CityObjects and vertices");
+        }
+        std::vector<std::uint32_t> map;
+        map.reserve(feature["vertices"].size());
+        for (const Json& vertex : feature["vertices"])
+        {
+            if (!vertex.is_array() || vertex.size() != 3 || !vertex[0].is_number_integer() ||
+                !vertex[1].is_number_integer() || !vertex[2].is_number_integer())
+            {
+                return Status::error(Errc::parse_error, where + ": a vertex is not 3 integers");
+            }
+            map.push_back(
+                pool.index(IntVertex{vertex[0].get<std::int64_t>(), vertex[1].get<std::int64_t>(),
+                                     vertex[2].get<std::int64_t>()}));
+        }
+        for (auto& [id, object] : feature["CityObjects"].items())
+        {
+            if (objects.contains(id))
+            {
+                return Status::error(Errc::parse_error,
+                                     where + ": CityObject '" + id + "' appears twice");
+            }
+            if (object.contains("geometry"))
+            {
+                for (Json& geometry : object["geometry"])
+                {
+                    if (!geometry.contains("boundaries"))
+                    {
+                        continue;
+                    }
+                    const std::size_t count = map.size();
+                    bool in_range = true;
+                    const auto check = [&](const auto& self, const Json& node) -> void
+                    {
+                        if (node.is_array())
+                        {
+                            for (const Json& child : node)
+                            {
+                                self(self, child);
+                            }
+                        }
+                        else if (!node.is_number_unsigned() || node.get<std::size_t>() >= count)
+                        {
+                            in_range = false;
+                        }
+                    };
+                    check(check, geometry["boundaries"]);
+                    if (!in_range)
+                    {
+                        return Status::error(Errc::parse_error,
+                                             where + ": a vertex index is out of range");
+                    }
+                    remap_indices(geometry["boundaries"], map);
+                }
+            }
+            objects[id] = std::move(object);
+        }
+    }
+    std::array<double, 6> extent{};
+    const auto& scale = header["transform"]["scale"];
+    const auto& translate = header["transform"]["translate"];
+    for (std::size_t i = 0; i < pool.list().size(); ++i)
+    {
+        for (std::size_t axis = 0; axis < 3; ++axis)
+        {
+            const double value =
+                translate[axis].get<double>() +
+                scale[axis].get<double>() * static_cast<double>(pool.list()[i][axis]);
+            if (i == 0 || value < extent[axis])
+            {
+                extent[axis] = value;
+            }
+            if (i == 0 || value > extent[axis + 3])
+            {
+                extent[axis + 3] = value;
+            }
+        }
+    }
+    if (!pool.list().empty())
+    {
+        header["metadata"]["geographicalExtent"] = extent;
+    }
+    header["vertices"] = pool.list();
+    return header;
+}
+
+Result<Json> parse_line(std::string_view text, const std::string& where)
+{
+    Json json = Json::parse(text, nullptr, false);
+    if (json.is_discarded())
+    {
+        return Status::error(Errc::parse_error, where + ": not valid JSON");
+    }
+    return json;
+}
+
+Result<std::vector<Json>> build_all(std::span<const BuildingOutput> buildings,
+                                    const tiler::GeoReference& georef,
+                                    const CityJsonTransform& transform,
+                                    const CityJsonOptions& options, CityJsonReport& report)
+{
+    std::vector<Json> features;
+    features.reserve(buildings.size());
+    for (const BuildingOutput& building : buildings)
+    {
+        Result<Feature> feature = build_feature(building, georef, transform, options, report);
+        if (!feature.ok())
+        {
+            return feature.status;
+        }
+        features.push_back(feature_json(building.id, std::move(*feature)));
+    }
+    return features;
+}
+
+}  // namespace
+
+std::string reference_system_uri(const tiler::GeoReference& georef)
+{
+    if (georef.local || georef.epsg <= 0)
+    {
+        return {};
+    }
+    return "https://www.opengis.net/def/crs/EPSG/0/" + std::to_string(georef.epsg);
+}
+
+Result<std::string> encode_cityjson_feature(const BuildingOutput& building,
+                                            const tiler::GeoReference& georef,
+                                            const CityJsonTransform& transform,
+                                            const CityJsonOptions& options, CityJsonReport* report)
+{
+    Status status = check_options(options);
+    if (!status.ok())
+    {
+        return status;
+    }
+    if (building.id.empty())
+    {
+        return Status::error(Errc::bad_params, "a building has an empty id");
+    }
+    CityJsonReport local;
+    Result<Feature> feature = build_feature(building, georef, transform, options, local);
+    if (!feature.ok())
+    {
+        return feature.status;
+    }
+    if (report != nullptr)
+    {
+        report->buildings += local.buildings;
+        report->geometries += local.geometries;
+        report->solids += local.solids;
+        report->multi_surfaces += local.multi_surfaces;
+        report->polygons += local.polygons;
+        report->merged_polygons += local.merged_polygons;
+        report->polygons_with_holes += local.polygons_with_holes;
+        report->regions_split += local.regions_split;
+        report->vertices += feature->vertices.size();
+        report->degenerate_faces_dropped += local.degenerate_faces_dropped;
+    }
+    return dump(feature_json(building.id, std::move(*feature)));
+}
+
+std::string encode_cityjson_seq_header(const tiler::GeoReference& georef,
+                                       const CityJsonTransform& transform,
+                                       const CityJsonOptions& options)
+{
+    return dump(header_json(georef, transform, options, nullptr));
+}
+
+Status write_cityjson_seq_lines(const std::filesystem::path& path, std::string_view header,
+                                std::span<const std::string> features)
+{
+    std::string text;
+    std::size_t size = header.size() + 1;
+    for (const std::string& line : features)
+    {
+        size += line.size() + 1;
+    }
+    text.reserve(size);
+    text.append(header);
+    text.push_back('\n');
+    for (const std::string& line : features)
+    {
+        text.append(line);
+        text.push_back('\n');
+    }
+    return write_file_atomic(path, text);
+}
+
+Status write_cityjson_from_features(const std::filesystem::path& path, std::string_view header,
+                                    std::span<const std::string> features)
+{
+    const std::string name = path.string();
+    Result<Json> parsed_header = parse_line(header, name + ": header");
+    if (!parsed_header.ok())
+    {
+        return parsed_header.status;
+    }
+    if (!parsed_header->is_object() || parsed_header->value("type", "") != "CityJSON" ||
+        !parsed_header->contains("transform"))
+    {
+        return Status::error(Errc::parse_error,
+                             name + ": header: not a CityJSON object with a transform");
+    }
+    std::vector<Json> parsed;
+    parsed.reserve(features.size());
+    for (std::size_t f = 0; f < features.size(); ++f)
+    {
+        Result<Json> line =
+            parse_line(features[f], name + ": feature line " + std::to_string(f + 2));
+        if (!line.ok())
+        {
+            return line.status;
+        }
+        parsed.push_back(std::move(*line));
+    }
+    Result<Json> merged = merge_features(std::move(*parsed_header), std::move(parsed));
+    if (!merged.ok())
+    {
+        return Status::error(merged.status.code, name + ": " + merged.status.detail);
+    }
+    return write_file_atomic(path, dump(*merged));
+}
+
+Result<CityJsonReport> write_cityjson(const std::filesystem::path& path,
+                                      std::span<const BuildingOutput> buildings,
+                                      const tiler::GeoReference& georef,
+                                      const CityJsonOptions& options)
+{
+    Status status = check_options(options);
+    if (!status.ok())
+    {
+        return status;
+    }
+    status = detail::check_buildings(buildings);
+    if (!status.ok())
+    {
+        return status;
+    }
+    Result<CityJsonTransform> transform = make_transform(buildings, georef, options);
+    CityJsonReport report;
+    Result<std::vector<Json>> features = build_all(buildings, georef, *transform, options, report);
+    if (!features.ok())
+    {
+        return features.status;
+    }
+    Result<Json> merged =
+        merge_features(header_json(georef, *transform, options, nullptr), std::move(*features));
+    if (!merged.ok())
+    {
+        return merged.status;
+    }
+    report.vertices = (*merged)["vertices"].size();
+    status = write_file_atomic(path, dump(*merged));
+    if (!status.ok())
+    {
+        return status;
+    }
+    return report;
+}
+
+Result<CityJsonReport> write_cityjson_seq(const std::filesystem::path& path,
+                                          std::span<const BuildingOutput> buildings,
+                                          const tiler::GeoReference& georef,
+                                          const CityJsonOptions& options)
+{
+    Status status = check_options(options);
+    if (!status.ok())
+    {
+        return status;
+    }
+    status = detail::check_buildings(buildings);
+    if (!status.ok())
+    {
+        return status;
+    }
+    Result<CityJsonTransform> transform = make_transform(buildings, georef, options);
+    CityJsonReport report;
+    Result<std::vector<Json>> features = build_all(buildings, georef, *transform, options, report);
+    if (!features.ok())
+    {
+        return features.status;
+    }
+    std::vector<std::string> lines;
+    lines.reserve(features->size());
+    for (const Json& feature : *features)
+    {
+        report.vertices += feature["vertices"].size();
+        lines.push_back(dump(feature));
+    }
+    status = write_cityjson_seq_lines(path, encode_cityjson_seq_header(georef, *transform, options),
+                                      lines);
+    if (!status.ok())
+    {
+        return status;
+    }
+    return report;
+}
+
+}  // namespace citylod::scheduler

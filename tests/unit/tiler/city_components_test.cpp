@@ -1,0 +1,260 @@
+// The `components` split over tiled exports: buildings cut by tile borders come out whole (one
+// connected piece, no face duplicated or lost), whatever the tiling.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "citylod/tiler/city.h"
+#include "city_fixture.h"
+
+namespace citylod::tiler
+{
+namespace
+{
+
+using testing::TriList;
+
+constexpr std::array<double, 3> kOrigin{84000.0, 447000.0, 0.0};
+
+// Buildings on 1, 2, 3 and 4 tiles of a 20 m grid (no ground: every building is a component).
+TriList straddling_city()
+{
+    TriList city;
+    testing::add_gable_building(city, 3, 23, 9, 29, 5, 2, 0.5);     // inside tile (0, 1)
+    testing::add_gable_building(city, 14, 3, 26, 11, 6, 3, 0.5);    // x = 20: 2 tiles
+    testing::add_gable_building(city, 35, 3, 67, 11, 7, 2, 0.5);    // x = 40, 60: 3 tiles
+    testing::add_gable_building(city, 13, 33, 27, 47, 8, 3, 0.5);   // (20, 40): 4 tiles
+    return city;
+}
+
+struct Opened
+{
+    std::shared_ptr<const City> city;
+    std::vector<BuildingMesh> meshes;
+};
+
+Opened open_and_load(const CityInputSpec& spec)
+{
+    Opened out;
+    Result<std::shared_ptr<const City>> city = City::open(spec);
+    EXPECT_TRUE(city) << city.status.detail;
+    if (!city)
+    {
+        return out;
+    }
+    out.city = *city;
+    for (std::size_t i = 0; i < out.city->buildings().size(); ++i)
+    {
+        Result<BuildingMesh> mesh = out.city->load_building(i);
+        EXPECT_TRUE(mesh) << mesh.status.detail;
+        if (mesh)
+        {
+            out.meshes.push_back(std::move(*mesh));
+        }
+    }
+    return out;
+}
+
+CityInputSpec spec_for(const std::filesystem::path& dir)
+{
+    CityInputSpec spec;
+    spec.input = dir;
+    return spec;
+}
+
+TEST(CityComponents, BuildingsOnTwoThreeAndFourTilesComeOutWhole)
+{
+    testing::ScratchDir dir;
+    const TriList city = straddling_city();
+    const std::vector<std::string> tiles = testing::write_tiles(city, dir.path(), {});
+    testing::write_metadata(dir.path(), "EPSG:7415", &kOrigin);
+    ASSERT_GE(tiles.size(), 6U);
+
+    const Opened opened = open_and_load(spec_for(dir.path()));
+    ASSERT_TRUE(opened.city);
+    ASSERT_EQ(opened.city->buildings().size(), 4U);
+    std::vector<std::size_t> tile_counts;
+    double loaded_area = 0.0;
+    for (std::size_t i = 0; i < opened.meshes.size(); ++i)
+    {
+        const BuildingRef& ref = opened.city->buildings()[i];
+        const Mesh& mesh = opened.meshes[i].mesh;
+        tile_counts.push_back(ref.source_tiles.size());
+        EXPECT_EQ(testing::component_count(mesh), 1) << ref.id << " is not one connected piece";
+        EXPECT_EQ(opened.meshes[i].report.duplicate_faces, 0U);
+        loaded_area += testing::measure(mesh).area;
+        EXPECT_NE(std::find(ref.source_tiles.begin(), ref.source_tiles.end(), ref.owner_tile),
+                  ref.source_tiles.end());
+        // Seams are welded inside the building: nothing else shares its vertices.
+        EXPECT_EQ(std::count(opened.meshes[i].locked_vertices.begin(),
+                             opened.meshes[i].locked_vertices.end(), 1),
+                  0);
+    }
+    std::sort(tile_counts.begin(), tile_counts.end());
+    EXPECT_EQ(tile_counts, (std::vector<std::size_t>{1, 2, 3, 4}));
+    const double truth = testing::soup_area(city);
+    EXPECT_NEAR(loaded_area, truth, 1e-9 * truth);
+
+    // Each building matches the same building built from one untiled file.
+    testing::ScratchDir single;
+    testing::write_obj(city, single.path() / "city.obj");
+    testing::write_metadata(single.path(), "EPSG:7415", &kOrigin);
+    const Opened whole = open_and_load(spec_for(single.path() / "city.obj"));
+    ASSERT_EQ(whole.meshes.size(), opened.meshes.size());
+    for (std::size_t i = 0; i < whole.meshes.size(); ++i)
+    {
+        EXPECT_EQ(whole.city->buildings()[i].id, opened.city->buildings()[i].id);
+        const testing::SurfaceMeasure a = testing::measure(whole.meshes[i].mesh);
+        const testing::SurfaceMeasure b = testing::measure(opened.meshes[i].mesh);
+        EXPECT_NEAR(a.area, b.area, 1e-9 * a.area);
+        EXPECT_NEAR((a.centroid - b.centroid).norm(), 0.0, 1e-9);
+        for (int k = 0; k < 6; ++k)
+        {
+            EXPECT_NEAR(whole.city->buildings()[i].bbox[static_cast<std::size_t>(k)],
+                        opened.city->buildings()[i].bbox[static_cast<std::size_t>(k)], 1e-9);
+        }
+        // CRS coordinates: the origin of metadata.xml is added.
+        EXPECT_GT(mesh_origin(opened.meshes[i].mesh)[0], 84000.0);
+    }
+}
+
+TEST(CityComponents, MovingTheTileGridChangesNothing)
+{
+    const TriList city = straddling_city();
+    std::vector<Opened> runs;
+    std::vector<std::unique_ptr<testing::ScratchDir>> dirs;
+    for (const std::array<double, 2> offset :
+         {std::array<double, 2>{0.0, 0.0}, std::array<double, 2>{7.3, -4.1},
+          std::array<double, 2>{-11.75, 13.5}})
+    {
+        dirs.push_back(std::make_unique<testing::ScratchDir>());
+        testing::TilingSpec tiling;
+        tiling.grid_offset_m = offset;
+        tiling.tile_size_m = 15.0;
+        (void)testing::write_tiles(city, dirs.back()->path(), tiling);
+        testing::write_metadata(dirs.back()->path(), "EPSG:7415", &kOrigin);
+        runs.push_back(open_and_load(spec_for(dirs.back()->path())));
+        ASSERT_TRUE(runs.back().city);
+    }
+    for (std::size_t r = 1; r < runs.size(); ++r)
+    {
+        ASSERT_EQ(runs[r].meshes.size(), runs[0].meshes.size());
+        for (std::size_t i = 0; i < runs[0].meshes.size(); ++i)
+        {
+            EXPECT_EQ(runs[r].city->buildings()[i].id, runs[0].city->buildings()[i].id);
+            const testing::SurfaceMeasure a = testing::measure(runs[0].meshes[i].mesh);
+            const testing::SurfaceMeasure b = testing::measure(runs[r].meshes[i].mesh);
+            EXPECT_NEAR(a.area, b.area, 1e-9 * a.area) << "building " << i << " run " << r;
+            EXPECT_NEAR((a.centroid - b.centroid).norm(), 0.0, 1e-9);
+            EXPECT_EQ(testing::component_count(runs[r].meshes[i].mesh), 1);
+        }
+    }
+}
+
+TEST(CityComponents, ApproximateSeamsAreWeldedWithinTheDerivedTolerance)
+{
+    testing::ScratchDir dir;
+    const TriList city = straddling_city();
+    testing::TilingSpec tiling;
+    tiling.border_jitter_m = 2e-4;  // the copies of border vertices differ by up to 0.4 mm
+    (void)testing::write_tiles(city, dir.path(), tiling);
+    testing::write_metadata(dir.path(), "EPSG:7415", &kOrigin);
+    const Opened opened = open_and_load(spec_for(dir.path()));
+    ASSERT_TRUE(opened.city);
+    EXPECT_NEAR(opened.city->weld_tolerance_m(), kWeldEdgeFraction * 0.5, 0.03);
+    ASSERT_EQ(opened.meshes.size(), 4U);
+    double area = 0.0;
+    for (const BuildingMesh& mesh : opened.meshes)
+    {
+        EXPECT_EQ(testing::component_count(mesh.mesh), 1);
+        area += testing::measure(mesh.mesh).area;
+    }
+    const double truth = testing::soup_area(city);
+    EXPECT_NEAR(area, truth, 1e-5 * truth);
+
+    // Without welding (a tolerance below the jitter) the straddlers fall apart.
+    CityInputSpec spec = spec_for(dir.path());
+    spec.weld_tolerance_m = 1e-6;
+    Result<std::shared_ptr<const City>> unwelded = City::open(spec);
+    ASSERT_TRUE(unwelded) << unwelded.status.detail;
+    EXPECT_GT((*unwelded)->buildings().size(), 4U);
+}
+
+TEST(CityComponents, GroundSplitSeparatesBuildingsJoinedByTheTerrain)
+{
+    testing::ScratchDir dir;
+    TriList city = straddling_city();
+    // Ground on the same lattice as the walls (0.5 m), so walls meet it edge to edge: the whole
+    // city is one surface until the ground is split off.
+    testing::add_grid(city, Vec3d(-4, -4, 0), Vec3d(76, 0, 0), Vec3d(0, 56, 0), 152, 112);
+    (void)testing::write_tiles(city, dir.path(), {});
+    testing::write_metadata(dir.path(), "EPSG:7415", &kOrigin);
+
+    CityInputSpec spec = spec_for(dir.path());
+    Result<std::shared_ptr<const City>> joined = City::open(spec);
+    ASSERT_TRUE(joined) << joined.status.detail;
+    EXPECT_EQ((*joined)->buildings().size(), 1U);
+
+    spec.split_ground = true;
+    const Opened split = open_and_load(spec);
+    ASSERT_TRUE(split.city);
+    ASSERT_EQ(split.city->buildings().size(), 4U);
+    double buildings = 0.0;
+    for (const BuildingMesh& mesh : split.meshes)
+    {
+        EXPECT_EQ(testing::component_count(mesh.mesh), 1);
+        buildings += testing::measure(mesh.mesh).area;
+        // The wall bottoms meet the ground: those vertices are locked.
+        EXPECT_GT(std::count(mesh.locked_vertices.begin(), mesh.locked_vertices.end(), 1), 0);
+    }
+    double remainder = 0.0;
+    for (std::size_t t = 0; t < split.city->tiles().size(); ++t)
+    {
+        Result<BuildingMesh> rest = split.city->load_remainder(t);
+        ASSERT_TRUE(rest) << rest.status.detail;
+        remainder += testing::measure(rest->mesh).area;
+    }
+    const double truth = testing::soup_area(city);
+    EXPECT_NEAR(buildings + remainder, truth, 1e-9 * truth);
+    EXPECT_NEAR(remainder, 76.0 * 56.0, 1e-6);
+}
+
+TEST(CityComponents, PerTileJobsListEachBuildingExactlyOnce)
+{
+    testing::ScratchDir dir;
+    const TriList city = straddling_city();
+    const std::vector<std::string> tiles = testing::write_tiles(city, dir.path(), {});
+    testing::write_metadata(dir.path(), "EPSG:7415", &kOrigin);
+    Result<std::shared_ptr<const City>> whole = City::open(spec_for(dir.path()));
+    ASSERT_TRUE(whole);
+    std::vector<std::string> seen;
+    for (const std::string& tile : tiles)
+    {
+        CityInputSpec spec = spec_for(dir.path());
+        spec.only_tiles = {tile};
+        Result<std::shared_ptr<const City>> job = City::open(spec);
+        ASSERT_TRUE(job) << job.status.detail;
+        for (const BuildingRef& ref : (*job)->buildings())
+        {
+            EXPECT_EQ(ref.owner_tile, tile);
+            seen.push_back(ref.id);
+        }
+    }
+    std::sort(seen.begin(), seen.end());
+    std::vector<std::string> all;
+    for (const BuildingRef& ref : (*whole)->buildings())
+    {
+        all.push_back(ref.id);
+    }
+    EXPECT_EQ(seen, all);
+
+    CityInputSpec bad = spec_for(dir.path());
+    bad.only_tiles = {"Tile_+999_+999"};
+    Result<std::shared_ptr<const City>> refused = City::open(bad);
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.status.detail.find("Tile_+999_+999"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace citylod::tiler

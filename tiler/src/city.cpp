@@ -1,0 +1,435 @@
+// City::open: discovery, georeference, the pass over the tiles (statistics, borders, terrain),
+// seam welding, the strategy's index and the per-tile selection.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "citylod/tiler/georef.h"
+#include "detail/city_impl.h"
+#include "detail/discover.h"
+#include "detail/soup_components.h"
+
+namespace citylod::tiler
+{
+
+const char* to_string(SplitStrategy strategy)
+{
+    return strategy == SplitStrategy::footprints ? "footprints" : "components";
+}
+
+Status validate(const CityInputSpec& spec)
+{
+    const auto bad = [](const std::string& field, const std::string& problem)
+    { return Status::error(Errc::bad_params, field + ": " + problem); };
+    const auto non_negative = [](double value) { return std::isfinite(value) && value >= 0.0; };
+    if (spec.input.empty())
+    {
+        return bad("input", "no input mesh or folder given");
+    }
+    if (spec.split == SplitStrategy::footprints && spec.footprints.empty())
+    {
+        return bad("footprints", "the footprints split needs a footprint file");
+    }
+    if (!non_negative(spec.footprint_margin_m))
+    {
+        return bad("footprint_margin_m", "must be finite and >= 0");
+    }
+    if (!non_negative(spec.weld_tolerance_m))
+    {
+        return bad("weld_tolerance_m", "must be finite and >= 0 (0 = derived)");
+    }
+    if (!non_negative(spec.min_component_area_m2))
+    {
+        return bad("min_component_area_m2", "must be finite and >= 0 (0 = derived)");
+    }
+    if (!non_negative(spec.ground_height_m))
+    {
+        return bad("ground_height_m", "must be finite and >= 0");
+    }
+    if (!std::isfinite(spec.ground_max_slope_deg) || spec.ground_max_slope_deg < 0.0 ||
+        spec.ground_max_slope_deg > 90.0)
+    {
+        return bad("ground_max_slope_deg", "must be in [0, 90]");
+    }
+    if (!std::isfinite(spec.ground_cell_m) || spec.ground_cell_m <= 0.0)
+    {
+        return bad("ground_cell_m", "must be finite and > 0");
+    }
+    if (!std::isfinite(spec.ground_window_m) || spec.ground_window_m < spec.ground_cell_m)
+    {
+        return bad("ground_window_m", "must be finite and >= ground_cell_m");
+    }
+    if (spec.origin)
+    {
+        for (double value : *spec.origin)
+        {
+            if (!std::isfinite(value))
+            {
+                return bad("origin", "must be three finite numbers");
+            }
+        }
+    }
+    if (spec.only_bbox)
+    {
+        const auto& b = *spec.only_bbox;
+        if (!std::all_of(b.begin(), b.end(), [](double v) { return std::isfinite(v); }) ||
+            b[0] >= b[2] || b[1] >= b[3])
+        {
+            return bad("bbox", "must be minx,miny,maxx,maxy with min < max");
+        }
+    }
+    return Status::success();
+}
+
+Result<std::shared_ptr<const City>> City::open(const CityInputSpec& spec)
+{
+    try
+    {
+        return detail::CityImpl::create(spec);
+    }
+    catch (const std::bad_alloc&)
+    {
+        return Status::error(Errc::io_error, spec.input.string() + ": out of memory");
+    }
+    catch (const std::exception& error)
+    {
+        return Status::error(Errc::io_error, spec.input.string() + ": " + error.what());
+    }
+}
+
+namespace detail
+{
+
+std::size_t TileData::bytes() const
+{
+    return soup.bytes() + component.capacity() * sizeof(std::int32_t) +
+           (component_offsets.capacity() + component_faces.capacity()) * sizeof(std::uint32_t) +
+           vertex_mixed.capacity() + grid.bytes();
+}
+
+Result<std::shared_ptr<const City>> CityImpl::create(const CityInputSpec& spec)
+{
+    Status status = validate(spec);
+    if (!status)
+    {
+        return status;
+    }
+    Result<DiscoveredInput> input = discover_input(spec.input);
+    if (!input)
+    {
+        return input.status;
+    }
+    Result<GeoReference> georef = resolve_georeference(spec, input->sidecar_folders);
+    if (!georef)
+    {
+        return georef.status;
+    }
+    auto city = std::shared_ptr<CityImpl>(new CityImpl());
+    city->spec_ = spec;
+    city->georef_ = *georef;
+    city->terrain_ = TerrainGrid(spec.ground_cell_m);
+    for (const DiscoveredTile& tile : input->tiles)
+    {
+        TileRef ref;
+        ref.name = tile.name;
+        ref.mesh_path = tile.mesh_path;
+        city->tiles_.push_back(ref);
+    }
+    CityImpl* raw = city.get();
+    city->cache_ = std::make_unique<TileCache<TileData>>(
+        spec.tile_cache_bytes, [raw](std::size_t tile) { return raw->decode(tile); },
+        [](const TileData& data) { return data.bytes(); });
+    status = city->index_tiles();
+    if (!status)
+    {
+        return status;
+    }
+    status = spec.split == SplitStrategy::components ? city->index_components()
+                                                     : city->index_footprints();
+    if (!status)
+    {
+        return status;
+    }
+    std::set<std::string> known;
+    for (const TileRef& tile : city->tiles_)
+    {
+        known.insert(tile.name);
+    }
+    for (const std::string& name : spec.only_tiles)
+    {
+        if (known.count(name) == 0)
+        {
+            return Status::error(Errc::bad_params, spec.input.string() + ": unknown tile '" +
+                                                       name + "' in the tile selection");
+        }
+    }
+    city->select_buildings(std::move(city->all_));
+    return std::shared_ptr<const City>(std::move(city));
+}
+
+void CityImpl::apply_weld(std::size_t tile, TileSoup& soup) const
+{
+    if (tile >= weld_.tile_vertices.size())
+    {
+        return;
+    }
+    for (const auto& [vertex, cluster] : weld_.tile_vertices[tile])
+    {
+        soup.points[vertex] = weld_.positions[cluster];
+    }
+}
+
+void CityImpl::derive(TileData& data) const
+{
+    const TileSoup& soup = data.soup;
+    if (spec_.split == SplitStrategy::footprints)
+    {
+        data.grid = TriangleGrid(soup);
+        return;
+    }
+    std::vector<char> keep(soup.triangles.size(), 1);
+    if (spec_.split_ground)
+    {
+        const std::vector<char> ground = ground_faces(
+            soup, terrain_, GroundRule{spec_.ground_height_m, spec_.ground_max_slope_deg});
+        for (std::size_t f = 0; f < keep.size(); ++f)
+        {
+            keep[f] = ground[f] != 0 ? 0 : 1;
+        }
+    }
+    std::int32_t count = 0;
+    data.component = soup_components(soup, keep, count);
+    data.component_offsets.assign(static_cast<std::size_t>(count) + 1, 0);
+    for (std::int32_t c : data.component)
+    {
+        if (c >= 0)
+        {
+            ++data.component_offsets[static_cast<std::size_t>(c) + 1];
+        }
+    }
+    for (std::size_t c = 0; c < static_cast<std::size_t>(count); ++c)
+    {
+        data.component_offsets[c + 1] += data.component_offsets[c];
+    }
+    data.component_faces.resize(data.component_offsets.back());
+    std::vector<std::uint32_t> cursor(data.component_offsets.begin(),
+                                      data.component_offsets.end() - 1);
+    constexpr std::int32_t kUnseen = std::numeric_limits<std::int32_t>::min();
+    std::vector<std::int32_t> vertex_component(soup.points.size(), kUnseen);
+    data.vertex_mixed.assign(soup.points.size(), 0);
+    for (std::size_t f = 0; f < soup.triangles.size(); ++f)
+    {
+        const std::int32_t c = data.component[f];
+        if (c >= 0)
+        {
+            data.component_faces[cursor[static_cast<std::size_t>(c)]++] =
+                static_cast<std::uint32_t>(f);
+        }
+        for (std::uint32_t v : soup.triangles[f])
+        {
+            if (vertex_component[v] == kUnseen)
+            {
+                vertex_component[v] = c;
+            }
+            else if (vertex_component[v] != c)
+            {
+                data.vertex_mixed[v] = 1;
+            }
+        }
+    }
+}
+
+Result<std::shared_ptr<const TileData>> CityImpl::decode(std::size_t tile) const
+{
+    Result<TileSoup> soup = load_tile_soup(tiles_[tile].mesh_path);
+    if (!soup)
+    {
+        return soup.status;
+    }
+    auto data = std::make_shared<TileData>();
+    data->soup = std::move(*soup);
+    apply_weld(tile, data->soup);
+    derive(*data);
+    return std::shared_ptr<const TileData>(std::move(data));
+}
+
+Result<std::shared_ptr<const TileData>> CityImpl::tile(std::size_t index) const
+{
+    return cache_->get(index);
+}
+
+Status CityImpl::index_tiles()
+{
+    std::vector<TileBorder> borders(tiles_.size());
+    std::vector<std::shared_ptr<TileSoup>> kept(tiles_.size());
+    std::size_t kept_bytes = 0;
+    TileStats total;
+    tile_boxes_.assign(tiles_.size(), empty_box());
+    for (std::size_t t = 0; t < tiles_.size(); ++t)
+    {
+        Result<TileSoup> soup = load_tile_soup(tiles_[t].mesh_path);
+        if (!soup)
+        {
+            return soup.status;
+        }
+        const TileStats stats = tile_stats(*soup);
+        total.edge_length_sum += stats.edge_length_sum;
+        total.edge_count += stats.edge_count;
+        total.area_sum += stats.area_sum;
+        total.face_count += stats.face_count;
+        tile_boxes_[t] = soup->bbox;
+        tiles_[t].face_count = soup->triangles.size();
+        for (std::size_t k = 0; k < 3; ++k)
+        {
+            tiles_[t].bbox[k] = soup->bbox[k] + georef_.origin[k];
+            tiles_[t].bbox[k + 3] = soup->bbox[k + 3] + georef_.origin[k];
+        }
+        borders[t].vertices = soup->boundary_vertices;
+        for (std::uint32_t v : soup->boundary_vertices)
+        {
+            borders[t].positions.push_back(soup->points[v]);
+        }
+        if (spec_.split == SplitStrategy::components && spec_.split_ground)
+        {
+            for (const Vec3d& p : soup->points)
+            {
+                terrain_.add(p);
+            }
+        }
+        if (kept_bytes + soup->bytes() <= spec_.tile_cache_bytes)
+        {
+            kept_bytes += soup->bytes();
+            kept[t] = std::make_shared<TileSoup>(std::move(*soup));
+        }
+    }
+    const double mean_edge =
+        total.edge_count > 0 ? total.edge_length_sum / static_cast<double>(total.edge_count) : 0.0;
+    weld_tolerance_ =
+        spec_.weld_tolerance_m > 0.0 ? spec_.weld_tolerance_m : kWeldEdgeFraction * mean_edge;
+    const double mean_face_area =
+        total.face_count > 0 ? total.area_sum / static_cast<double>(total.face_count) : 0.0;
+    clutter_area_ = spec_.min_component_area_m2 > 0.0 ? spec_.min_component_area_m2
+                                                       : kClutterFaceAreas * mean_face_area;
+    weld_ = weld_seams(borders, weld_tolerance_);
+    if (weld_.ambiguous_clusters > 0)
+    {
+        warnings_.push_back(spec_.input.string() + ": " + std::to_string(weld_.ambiguous_clusters) +
+                            " groups of tile border vertices left unwelded: several vertices of "
+                            "one tile within the weld tolerance (" +
+                            std::to_string(weld_tolerance_) + " m)");
+    }
+    if (spec_.split == SplitStrategy::components && spec_.split_ground)
+    {
+        terrain_.finish(spec_.ground_window_m);
+    }
+    for (std::size_t t = 0; t < tiles_.size(); ++t)
+    {
+        if (kept[t])
+        {
+            auto data = std::make_shared<TileData>();
+            data->soup = std::move(*kept[t]);
+            kept[t].reset();
+            apply_weld(t, data->soup);
+            derive(*data);
+            cache_->put(t, std::move(data));
+        }
+    }
+    return Status::success();
+}
+
+std::string CityImpl::owner_tile(double x, double y) const
+{
+    // The tile whose box holds the point (nearest box centre among several), else the nearest
+    // box; ties go to the first tile by name.
+    std::size_t best = 0;
+    double best_key = std::numeric_limits<double>::infinity();
+    bool best_inside = false;
+    for (std::size_t t = 0; t < tile_boxes_.size(); ++t)
+    {
+        const Box3& b = tile_boxes_[t];
+        const double dx = std::max({b[0] - x, 0.0, x - b[3]});
+        const double dy = std::max({b[1] - y, 0.0, y - b[4]});
+        const bool inside = dx == 0.0 && dy == 0.0;
+        const double key = inside ? std::hypot(x - 0.5 * (b[0] + b[3]), y - 0.5 * (b[1] + b[4]))
+                                  : std::hypot(dx, dy);
+        if ((inside && !best_inside) || (inside == best_inside && key < best_key))
+        {
+            best = t;
+            best_key = key;
+            best_inside = inside;
+        }
+    }
+    return tiles_.empty() ? std::string() : tiles_[best].name;
+}
+
+void CityImpl::select_buildings(std::vector<BuildingEntry> all)
+{
+    all_ = std::move(all);
+    const std::set<std::string> only(spec_.only_tiles.begin(), spec_.only_tiles.end());
+    for (std::size_t i = 0; i < all_.size(); ++i)
+    {
+        const BuildingRef& ref = all_[i].ref;
+        if (!only.empty() && only.count(ref.owner_tile) == 0)
+        {
+            continue;
+        }
+        if (spec_.only_bbox)
+        {
+            const auto& b = *spec_.only_bbox;
+            const double x = ref.reference_point[0];
+            const double y = ref.reference_point[1];
+            if (!(x >= b[0] && x < b[2] && y >= b[1] && y < b[3]))
+            {
+                continue;
+            }
+        }
+        listed_index_.push_back(static_cast<std::uint32_t>(i));
+        listed_.push_back(ref);
+    }
+}
+
+Result<BuildingMesh> CityImpl::load_building(std::size_t index) const
+{
+    if (index >= listed_.size())
+    {
+        return Status::error(Errc::bad_params, "building index " + std::to_string(index) +
+                                                   " out of range (" +
+                                                   std::to_string(listed_.size()) + " buildings)");
+    }
+    const std::uint32_t internal = listed_index_[index];
+    try
+    {
+        return spec_.split == SplitStrategy::components
+                   ? load_component_building(all_[internal])
+                   : load_footprint_building(all_[internal], static_cast<std::int32_t>(internal));
+    }
+    catch (const std::bad_alloc&)
+    {
+        return Status::error(Errc::io_error, "building " + listed_[index].id + ": out of memory");
+    }
+}
+
+Result<BuildingMesh> CityImpl::load_remainder(std::size_t tile_index) const
+{
+    if (tile_index >= tiles_.size())
+    {
+        return Status::error(Errc::bad_params, "tile index " + std::to_string(tile_index) +
+                                                   " out of range (" +
+                                                   std::to_string(tiles_.size()) + " tiles)");
+    }
+    try
+    {
+        return spec_.split == SplitStrategy::components ? load_component_remainder(tile_index)
+                                                        : load_footprint_remainder(tile_index);
+    }
+    catch (const std::bad_alloc&)
+    {
+        return Status::error(Errc::io_error,
+                             "remainder of " + tiles_[tile_index].name + ": out of memory");
+    }
+}
+
+}  // namespace detail
+}  // namespace citylod::tiler
