@@ -55,7 +55,8 @@ def summary_table(records, budget):
         ours = pct(by_method.get("citylod", {}), "error_truth")
         peers = [pct(by_method[m], "error_truth") for m in PEERS if m in by_method]
         peers = [p for p in peers if p is not None]
-        ratio = ours / min(peers) if ours is not None and peers and min(peers) > 0 else None
+        # Where a peer is exact (noise-free input, error ~ 0) a ratio means nothing.
+        ratio = ours / min(peers) if ours is not None and peers and min(peers) > 1e-4 else None
         if ratio is not None:
             verdicts.append((case, noise, ratio, planes_kept(by_method.get("citylod", {}))))
         lines.append(f"| {case} | {100 * noise:.0f}% | " + " | ".join(cells) + f" | {fmt(ratio, 2)} |")
