@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The demo behind `make demo`: simplify the bundled sample block and show what came out.
+# The demo behind `make demo`: simplify the bundled sample block, then run the city pipeline on the
+# bundled sample city (or, while there is none, on the block cut into buildings by components).
 set -euo pipefail
 citylod=$1
 out=$2
@@ -12,3 +13,15 @@ mkdir -p "$out"
 echo
 echo "demo: outputs in $out/:"
 ls -l "$out"
+
+echo
+city_out="$out/city"
+if [ -d data/sample/city ]; then
+    "$citylod" run --input data/sample/city --out "$city_out" --progress log
+else
+    "$citylod" run --input "$sample" --split components --allow-local --lods 0.25,auto \
+        --out "$city_out" --progress log
+fi
+echo
+echo "demo: city run manifest: $city_out/manifest.json"
+echo "demo: building LODs in $city_out/buildings/<id>/lod<k>.obj, reassembled tiles in $city_out/tiles/"

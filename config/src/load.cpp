@@ -1,6 +1,7 @@
 #include "citylod/config/load.h"
 
 #include "citylod/config/json_file.h"
+
 #include "detail/run_config_codec.h"
 
 namespace citylod::config
@@ -48,8 +49,8 @@ Result<Override> parse_set_option(std::string_view text)
     const std::size_t equals = text.find('=');
     if (equals == std::string_view::npos || equals == 0 || text.front() != '/')
     {
-        return Status::error(Errc::bad_params,
-                             "--set: expected /json/pointer=value, got '" + std::string(text) + "'");
+        return Status::error(Errc::bad_params, "--set: expected /json/pointer=value, got '" +
+                                                   std::string(text) + "'");
     }
     Override result;
     result.pointer = std::string(text.substr(0, equals));
@@ -95,8 +96,8 @@ Result<RunConfig> parse_run_config(const nlohmann::json& document, std::string_v
         {
             if (!body["$schema"].is_string())
             {
-                throw ConfigError{"/$schema", "expected a string, got " +
-                                                  detail::type_name(body["$schema"])};
+                throw ConfigError{"/$schema",
+                                  "expected a string, got " + detail::type_name(body["$schema"])};
             }
             body.erase("$schema");
         }
@@ -114,9 +115,9 @@ Result<RunConfig> parse_run_config(const nlohmann::json& document, std::string_v
                 break;
             }
         }
-        return Status::error(Errc::bad_params, blamed + ": " +
-                                                   (error.path.empty() ? "/" : error.path) + ": " +
-                                                   error.message);
+        return Status::error(
+            Errc::bad_params,
+            blamed + ": " + (error.path.empty() ? "/" : error.path) + ": " + error.message);
     }
     config.base_dir = base_dir;
     return config;
@@ -166,8 +167,9 @@ Status validate_for_run(const RunConfig& config)
     }
     if (config.output.folder.empty())
     {
-        return Status::error(Errc::bad_params,
-                             "/output/folder: no output folder (set it in the config or with --out)");
+        return Status::error(
+            Errc::bad_params,
+            "/output/folder: no output folder (set it in the config or with --out)");
     }
     if (config.split.strategy == SplitStrategy::footprints && config.split.footprints.empty())
     {

@@ -16,6 +16,14 @@ std::string non_negative(const double& value)
     return value >= 0.0 ? "" : "must be >= 0";
 }
 
+Codec<std::uint64_t> seed_codec()
+{
+    const Codec<std::size_t> base = count();
+    return {[base](const Json& value, const std::string& path)
+            { return static_cast<std::uint64_t>(base.read(value, path)); },
+            [](const std::uint64_t& value, bool) { return OrderedJson(value); }};
+}
+
 Codec<std::filesystem::path> file_path()
 {
     const Codec<std::string> base = text();
@@ -146,8 +154,8 @@ ObjectCodec<SplitConfig> split_codec()
                "buffer of each footprint before clipping, metres")
         .field("weld_tolerance_m", &SplitConfig::weld_tolerance_m, number(non_negative),
                "seam welding distance, metres; 0 = derived from the data")
-        .field("min_component_area_m2", &SplitConfig::min_component_area_m2,
-               number(non_negative), "smaller components are clutter, m2; 0 = derived")
+        .field("min_component_area_m2", &SplitConfig::min_component_area_m2, number(non_negative),
+               "smaller components are clutter, m2; 0 = derived")
         .field("keep_small_components", &SplitConfig::keep_small_components, boolean(),
                "keep the clutter as buildings of their own")
         .field("split_ground", &SplitConfig::split_ground, boolean(),
@@ -217,6 +225,31 @@ ObjectCodec<SelectConfig> select_codec()
     return c;
 }
 
+ObjectCodec<ErrorParams> metrics_codec()
+{
+    ObjectCodec<ErrorParams> c;
+    c.field("samples", &ErrorParams::samples, count(),
+            "area-uniform samples on each surface; 0 = max(min_samples, faces of the surface)")
+        .field("min_samples", &ErrorParams::min_samples, count(),
+               "floor of the automatic sample count (the core's default for evaluations: 200000)")
+        .field("seed", &ErrorParams::seed, seed_codec(), "seed of the sample positions");
+    c.validate(
+        [](const ErrorParams& params, const std::string& path)
+        {
+            if (Status status = validate(params); !status)
+            {
+                std::string detail = status.detail;
+                const std::string prefix = "error params: ";
+                if (detail.rfind(prefix, 0) == 0)
+                {
+                    detail.erase(0, prefix.size());
+                }
+                fail(path, detail);
+            }
+        });
+    return c;
+}
+
 ObjectCodec<RunConfig> make_run_config_codec()
 {
     ObjectCodec<RunConfig> c;
@@ -227,14 +260,15 @@ ObjectCodec<RunConfig> make_run_config_codec()
                "how the city is cut into buildings")
         .field("simplify", &RunConfig::simplify, simplify_codec().codec(),
                "core parameters; defaults are the paper's values (docs/collapse.md)")
+        .field("metrics", &RunConfig::metrics, metrics_codec().codec(RunConfig{}.metrics),
+               "how each LOD's error against the input is measured (docs/metrics.md)")
         .field("lods", &RunConfig::lods, lods_codec(),
                "LOD chain in one collapse pass: {\"ratio\": r in (0,1]}, {\"vertices\": n} or "
                "{\"auto\": true} (2 x planes), or the string \"0.5,0.1,auto\"; numbered finest "
                "first")
         .field("output", &RunConfig::output, output_codec().codec(), "what is written where")
-        .field("threads", &RunConfig::threads, nullable(integer([](const int& n) {
-                   return n >= 1 ? "" : "must be >= 1";
-               })),
+        .field("threads", &RunConfig::threads,
+               nullable(integer([](const int& n) { return n >= 1 ? "" : "must be >= 1"; })),
                "worker threads; null = SLURM_CPUS_PER_TASK when set, else all cores")
         .field("memory_budget_mb", &RunConfig::memory_budget_mb, number(non_negative),
                "buildings in flight stay under this estimate, MB; 0 = half the machine's memory")
@@ -242,10 +276,10 @@ ObjectCodec<RunConfig> make_run_config_codec()
                "per-building guards; a building over a limit fails alone")
         .field("fallback_gh", &RunConfig::fallback_gh, boolean(),
                "retry a failed building with plain Garland-Heckbert (no segmentation)")
-        .field("shards", &RunConfig::shards, integer([](const int& n) {
-                   return n >= 0 && n <= 1000 ? "" : "must be in [0, 1000]";
-               }),
-               "shards of a cluster run (citylod plan); 0 = sized from the city")
+        .field(
+            "shards", &RunConfig::shards,
+            integer([](const int& n) { return n >= 0 && n <= 1000 ? "" : "must be in [0, 1000]"; }),
+            "shards of a cluster run (citylod plan); 0 = sized from the city")
         .field("select", &RunConfig::select, select_codec().codec(),
                "per-tile jobs: the part of the city this run builds (not part of the run id)");
     return c;

@@ -2,9 +2,9 @@
 // (the single source of truth, also called by the stages); their message names the field, which
 // becomes the JSON path of the error.
 
-#include <cmath>
-
 #include "detail/simplify_codec.h"
+
+#include <cmath>
 
 namespace citylod::config::detail
 {

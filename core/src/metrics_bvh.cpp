@@ -26,17 +26,25 @@ constexpr std::size_t kBins = 16;
 // stays bounded even on adversarial inputs: at most kSahDepth + log2(F) + 1 levels.
 constexpr std::size_t kSahDepth = 48;
 constexpr std::size_t kMaxStack = 128;
+constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
-struct Box
+// The build works on compact single-precision copies, moved around in place so every pass reads
+// memory in order; floats only steer the choice of splits. The node boxes used by the queries are
+// computed afterwards from the double corners.
+struct Item
 {
-    std::array<double, 3> lo{std::numeric_limits<double>::infinity(),
-                             std::numeric_limits<double>::infinity(),
-                             std::numeric_limits<double>::infinity()};
-    std::array<double, 3> hi{-std::numeric_limits<double>::infinity(),
-                             -std::numeric_limits<double>::infinity(),
-                             -std::numeric_limits<double>::infinity()};
+    std::array<float, 3> lo;
+    std::array<float, 3> hi;
+    std::array<float, 3> centroid;
+    std::uint32_t index;
+};
 
-    void grow(const std::array<double, 3>& l, const std::array<double, 3>& h)
+struct Bounds
+{
+    std::array<float, 3> lo{kInfinity, kInfinity, kInfinity};
+    std::array<float, 3> hi{-kInfinity, -kInfinity, -kInfinity};
+
+    void grow(const std::array<float, 3>& l, const std::array<float, 3>& h)
     {
         for (std::size_t k = 0; k < 3; ++k)
         {
@@ -44,16 +52,17 @@ struct Box
             hi[k] = std::max(hi[k], h[k]);
         }
     }
-    void grow(const Box& other) { grow(other.lo, other.hi); }
-    [[nodiscard]] bool empty() const { return lo[0] > hi[0]; }
-    // Half the surface area: the SAH only compares areas.
+    void grow(const Bounds& other) { grow(other.lo, other.hi); }
+    // Half the surface area (as double: float products of large boxes lose too much): the SAH
+    // only compares areas.
     [[nodiscard]] double half_area() const
     {
-        if (empty())
+        if (lo[0] > hi[0])
         {
             return 0.0;
         }
-        const double x = hi[0] - lo[0], y = hi[1] - lo[1], z = hi[2] - lo[2];
+        const double x = double{hi[0]} - lo[0], y = double{hi[1]} - lo[1],
+                     z = double{hi[2]} - lo[2];
         return x * y + y * z + z * x;
     }
 };
@@ -64,70 +73,126 @@ struct Task
     std::uint32_t begin;
     std::uint32_t end;
     std::size_t depth;
+    Bounds centroids;  // of items[begin, end)
+};
+
+// Maps a centroid coordinate to one of kBins bins along the split axis; the split and the
+// partition use this very expression, so they always agree.
+struct Binning
+{
+    std::size_t axis = 0;
+    float lo = 0.0f;
+    float scale = 0.0f;
+    [[nodiscard]] std::size_t bin(const Item& item) const
+    {
+        const float x = (item.centroid[axis] - lo) * scale;
+        return x <= 0.0f ? 0 : std::min(kBins - 1, static_cast<std::size_t>(x));
+    }
 };
 
 struct Split
 {
-    std::size_t axis = 3;  // 3 = none found
-    double position = 0.0;
-    double cost = std::numeric_limits<double>::infinity();
+    bool found = false;
+    Binning binning;
+    std::size_t last_left_bin = 0;
 };
 
-// Binned SAH over the centroids of order[begin, end): the plane between two bins that minimises
-// area(left) n(left) + area(right) n(right).
-Split best_sah_split(const std::vector<std::uint32_t>& order, std::uint32_t begin,
-                     std::uint32_t end, const std::vector<Box>& boxes,
-                     const std::vector<std::array<double, 3>>& centroids, const Box& centroid_box)
+// Binned SAH along the widest centroid axis (one pass over the items): the plane between two bins
+// that minimises area(left) n(left) + area(right) n(right). The other two axes would find a
+// slightly better plane now and then for three times the work.
+Split best_sah_split(const std::vector<Item>& items, const Task& task)
 {
     Split best;
-    for (std::size_t axis = 0; axis < 3; ++axis)
+    std::size_t axis = 0;
+    for (std::size_t k = 1; k < 3; ++k)
     {
-        const double lo = centroid_box.lo[axis];
-        const double extent = centroid_box.hi[axis] - lo;
-        if (!(extent > 0.0))
+        if (task.centroids.hi[k] - task.centroids.lo[k] >
+            task.centroids.hi[axis] - task.centroids.lo[axis])
+        {
+            axis = k;
+        }
+    }
+    const float extent = task.centroids.hi[axis] - task.centroids.lo[axis];
+    if (!(extent > 0.0f))
+    {
+        return best;
+    }
+    const Binning binning{axis, task.centroids.lo[axis], static_cast<float>(kBins) / extent};
+    std::array<Bounds, kBins> box{};
+    std::array<std::uint32_t, kBins> n{};
+    for (std::uint32_t i = task.begin; i < task.end; ++i)
+    {
+        const std::size_t b = binning.bin(items[i]);
+        box[b].grow(items[i].lo, items[i].hi);
+        ++n[b];
+    }
+    std::array<double, kBins> right_cost{};
+    Bounds right;
+    std::uint32_t right_n = 0;
+    for (std::size_t k = kBins - 1; k > 0; --k)
+    {
+        right.grow(box[k]);
+        right_n += n[k];
+        right_cost[k] = right.half_area() * static_cast<double>(right_n);
+    }
+    Bounds left;
+    std::uint32_t left_n = 0;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k + 1 < kBins; ++k)
+    {
+        left.grow(box[k]);
+        left_n += n[k];
+        if (left_n == 0 || left_n == task.end - task.begin)
         {
             continue;
         }
-        const double scale = static_cast<double>(kBins) / extent;
-        std::array<Box, kBins> bin_box{};
-        std::array<std::size_t, kBins> bin_count{};
-        for (std::uint32_t i = begin; i < end; ++i)
+        const double cost = left.half_area() * static_cast<double>(left_n) + right_cost[k + 1];
+        if (cost < best_cost)
         {
-            const std::uint32_t t = order[i];
-            const auto b = std::min(kBins - 1,
-                                    static_cast<std::size_t>((centroids[t][axis] - lo) * scale));
-            bin_box[b].grow(boxes[t]);
-            ++bin_count[b];
-        }
-        std::array<double, kBins> right_cost{};
-        Box right;
-        std::size_t right_n = 0;
-        for (std::size_t b = kBins - 1; b > 0; --b)
-        {
-            right.grow(bin_box[b]);
-            right_n += bin_count[b];
-            right_cost[b] = right.half_area() * static_cast<double>(right_n);
-        }
-        Box left;
-        std::size_t left_n = 0;
-        for (std::size_t b = 0; b + 1 < kBins; ++b)
-        {
-            left.grow(bin_box[b]);
-            left_n += bin_count[b];
-            if (left_n == 0 || left_n == end - begin)
-            {
-                continue;
-            }
-            const double cost = left.half_area() * static_cast<double>(left_n) + right_cost[b + 1];
-            if (cost < best.cost)
-            {
-                best.cost = cost;
-                best.axis = axis;
-                best.position = lo + static_cast<double>(b + 1) / scale;
-            }
+            best_cost = cost;
+            best = {true, binning, k};
         }
     }
     return best;
+}
+
+// Moves the items of bins <= last_left_bin to the front (deterministic, in place) and measures
+// the centroid bounds of both sides on the way. \return the first item of the right side.
+std::uint32_t partition(std::vector<Item>& items, const Task& task, const Split& split,
+                        Bounds& left, Bounds& right)
+{
+    auto goes_left = [&](const Item& item)
+    { return split.binning.bin(item) <= split.last_left_bin; };
+    std::uint32_t i = task.begin;
+    std::uint32_t j = task.end;
+    while (true)
+    {
+        while (i < j && goes_left(items[i]))
+        {
+            left.grow(items[i].centroid, items[i].centroid);
+            ++i;
+        }
+        while (i < j && !goes_left(items[j - 1]))
+        {
+            right.grow(items[j - 1].centroid, items[j - 1].centroid);
+            --j;
+        }
+        if (i >= j)
+        {
+            return i;
+        }
+        std::swap(items[i], items[j - 1]);
+    }
+}
+
+Bounds centroid_bounds(const std::vector<Item>& items, std::uint32_t begin, std::uint32_t end)
+{
+    Bounds bounds;
+    for (std::uint32_t i = begin; i < end; ++i)
+    {
+        bounds.grow(items[i].centroid, items[i].centroid);
+    }
+    return bounds;
 }
 
 }  // namespace
@@ -140,68 +205,49 @@ TriangleBvh::TriangleBvh(const std::vector<std::array<Vec3d, 3>>& triangles)
     {
         return;
     }
-    std::vector<Box> boxes(n);
-    std::vector<std::array<double, 3>> centroids(n);
+    std::vector<Item> items(n);
+    Bounds all_centroids;
     double magnitude = 0.0;
     for (std::size_t t = 0; t < n; ++t)
     {
-        for (const Vec3d& corner : triangles[t])
-        {
-            const std::array<double, 3> p{corner[0], corner[1], corner[2]};
-            boxes[t].grow(p, p);
-            magnitude = std::max({magnitude, std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
-        }
+        Item& item = items[t];
+        item.index = static_cast<std::uint32_t>(t);
         for (std::size_t k = 0; k < 3; ++k)
         {
-            centroids[t][k] = (triangles[t][0][k] + triangles[t][1][k] + triangles[t][2][k]) / 3.0;
+            const double a = triangles[t][0][k], b = triangles[t][1][k], c = triangles[t][2][k];
+            item.lo[k] = static_cast<float>(std::min({a, b, c}));
+            item.hi[k] = static_cast<float>(std::max({a, b, c}));
+            item.centroid[k] = static_cast<float>((a + b + c) / 3.0);
+            magnitude = std::max({magnitude, std::abs(a), std::abs(b), std::abs(c)});
         }
+        all_centroids.grow(item.centroid, item.centroid);
     }
-    // Rounding of a point-triangle distance is a few ulps of the coordinates' magnitude; boxes
-    // grown by far more than that keep box distances below every computed triangle distance.
-    const double margin = 1e-9 * (magnitude + 1.0);
 
-    std::vector<std::uint32_t> order(n);
-    std::iota(order.begin(), order.end(), 0U);
-    nodes_.reserve(2 * n);  // a binary tree with n non-empty leaves at most has 2n - 1 nodes
+    nodes_.reserve(2 * n);  // a binary tree with n non-empty leaves has at most 2n - 1 nodes
     nodes_.emplace_back();
-    std::vector<Task> tasks{{0, 0, static_cast<std::uint32_t>(n), 1}};
+    std::vector<Task> tasks{{0, 0, static_cast<std::uint32_t>(n), 1, all_centroids}};
     while (!tasks.empty())
     {
         const Task task = tasks.back();
         tasks.pop_back();
         depth_ = std::max(depth_, task.depth);
-        Box bounds;
-        Box centroid_box;
-        for (std::uint32_t i = task.begin; i < task.end; ++i)
-        {
-            bounds.grow(boxes[order[i]]);
-            centroid_box.grow(centroids[order[i]], centroids[order[i]]);
-        }
-        Node& node = nodes_[task.node];
-        for (std::size_t k = 0; k < 3; ++k)
-        {
-            node.lo[k] = bounds.lo[k] - margin;
-            node.hi[k] = bounds.hi[k] + margin;
-        }
         const std::uint32_t count = task.end - task.begin;
         if (count <= kMaxLeafTriangles)
         {
-            node.first = task.begin;
-            node.count = count;
+            nodes_[task.node].first = task.begin;
+            nodes_[task.node].count = count;
             continue;
         }
 
         std::uint32_t middle = task.begin;
+        Bounds left_centroids;
+        Bounds right_centroids;
         if (task.depth < kSahDepth)
         {
-            const Split split =
-                best_sah_split(order, task.begin, task.end, boxes, centroids, centroid_box);
-            if (split.axis < 3)
+            const Split split = best_sah_split(items, task);
+            if (split.found)
             {
-                const auto it = std::partition(
-                    order.begin() + task.begin, order.begin() + task.end, [&](std::uint32_t t)
-                    { return centroids[t][split.axis] < split.position; });
-                middle = static_cast<std::uint32_t>(it - order.begin());
+                middle = partition(items, task, split, left_centroids, right_centroids);
             }
         }
         if (middle == task.begin || middle == task.end)
@@ -212,39 +258,77 @@ TriangleBvh::TriangleBvh(const std::vector<std::array<Vec3d, 3>>& triangles)
             std::size_t axis = 0;
             for (std::size_t k = 1; k < 3; ++k)
             {
-                if (centroid_box.hi[k] - centroid_box.lo[k] >
-                    centroid_box.hi[axis] - centroid_box.lo[axis])
+                if (task.centroids.hi[k] - task.centroids.lo[k] >
+                    task.centroids.hi[axis] - task.centroids.lo[axis])
                 {
                     axis = k;
                 }
             }
             middle = task.begin + count / 2;
-            std::nth_element(order.begin() + task.begin, order.begin() + middle,
-                             order.begin() + task.end,
-                             [&](std::uint32_t a, std::uint32_t b)
+            std::nth_element(items.begin() + task.begin, items.begin() + middle,
+                             items.begin() + task.end,
+                             [axis](const Item& a, const Item& b)
                              {
-                                 return centroids[a][axis] < centroids[b][axis] ||
-                                        (centroids[a][axis] == centroids[b][axis] && a < b);
+                                 return a.centroid[axis] < b.centroid[axis] ||
+                                        (a.centroid[axis] == b.centroid[axis] &&
+                                         a.index < b.index);
                              });
+            left_centroids = centroid_bounds(items, task.begin, middle);
+            right_centroids = centroid_bounds(items, middle, task.end);
         }
         const auto left = static_cast<std::uint32_t>(nodes_.size());
-        // node is a reference into nodes_: set it before the vector grows.
-        node.first = left;
-        node.count = 0;
+        nodes_[task.node].first = left;
+        nodes_[task.node].count = 0;
         nodes_.emplace_back();
         nodes_.emplace_back();
-        tasks.push_back({left + 1, middle, task.end, task.depth + 1});
-        tasks.push_back({left, task.begin, middle, task.depth + 1});
+        tasks.push_back({left + 1, middle, task.end, task.depth + 1, right_centroids});
+        tasks.push_back({left, task.begin, middle, task.depth + 1, left_centroids});
     }
     assert(depth_ < kMaxStack);
 
     corners_.resize(n);
-    original_ = std::move(order);
+    original_.resize(n);
     slot_of_.resize(n);
     for (std::size_t slot = 0; slot < n; ++slot)
     {
-        corners_[slot] = triangles[original_[slot]];
-        slot_of_[original_[slot]] = static_cast<std::uint32_t>(slot);
+        original_[slot] = items[slot].index;
+        corners_[slot] = triangles[items[slot].index];
+        slot_of_[items[slot].index] = static_cast<std::uint32_t>(slot);
+    }
+
+    // Exact boxes, bottom-up (children always come after their parent). Rounding of a
+    // point-triangle distance is a few ulps of the coordinates' magnitude; boxes grown by far
+    // more than that keep box distances below every computed triangle distance.
+    const double margin = 1e-9 * (magnitude + 1.0);
+    for (std::size_t i = nodes_.size(); i-- > 0;)
+    {
+        Node& node = nodes_[i];
+        node.lo = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                   std::numeric_limits<double>::infinity()};
+        node.hi = {-node.lo[0], -node.lo[1], -node.lo[2]};
+        if (node.count > 0)
+        {
+            for (std::uint32_t slot = node.first; slot < node.first + node.count; ++slot)
+            {
+                for (const Vec3d& corner : corners_[slot])
+                {
+                    for (std::size_t k = 0; k < 3; ++k)
+                    {
+                        node.lo[k] = std::min(node.lo[k], corner[k] - margin);
+                        node.hi[k] = std::max(node.hi[k], corner[k] + margin);
+                    }
+                }
+            }
+            continue;
+        }
+        for (const Node& child : {nodes_[node.first], nodes_[node.first + 1]})
+        {
+            for (std::size_t k = 0; k < 3; ++k)
+            {
+                node.lo[k] = std::min(node.lo[k], child.lo[k]);
+                node.hi[k] = std::max(node.hi[k], child.hi[k]);
+            }
+        }
     }
 }
 

@@ -4,8 +4,13 @@
 #include "detail/metrics_surface.h"
 
 #include <algorithm>
+#include <atomic>
+#include <limits>
 #include <cmath>
 #include <string>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 namespace citylod::detail
 {
@@ -23,38 +28,54 @@ Status flatten_surface(const Mesh& mesh, const Vec3d& shift, std::string_view na
                        FlatSurface& surface)
 {
     surface = {};
-    surface.triangles.reserve(mesh.n_faces());
-    surface.cumulative_area.reserve(mesh.n_faces());
-    double area = 0.0;
+    std::vector<FaceHandle> faces;
+    faces.reserve(mesh.n_faces());
     for (auto f : mesh.faces())
     {
-        std::array<Vec3d, 3> t{};
-        std::size_t k = 0;
-        for (auto v : mesh.fv_range(f))
-        {
-            if (k < 3)
-            {
-                t[k] = mesh.point(v) + shift;
-            }
-            ++k;
-        }
-        if (k != 3)
-        {
-            return Status::error(Errc::not_triangle_mesh,
-                                 std::string(name) + ": face " + std::to_string(f.idx()) +
-                                     " has " + std::to_string(k) + " corners");
-        }
-        if (!finite(t[0]) || !finite(t[1]) || !finite(t[2]))
-        {
-            return Status::error(Errc::invalid_geometry,
-                                 std::string(name) + ": face " + std::to_string(f.idx()) +
-                                     " has a non-finite corner");
-        }
-        area += 0.5 * OpenMesh::cross(t[1] - t[0], t[2] - t[0]).norm();
-        surface.triangles.push_back(t);
-        surface.cumulative_area.push_back(area);
+        faces.push_back(f);
     }
-    if (!(area > 0.0))
+    // Each face fills its own slot in parallel (the mesh is only read); the first bad face in
+    // face order is reported, whatever the thread count.
+    constexpr std::size_t kNoFace = std::numeric_limits<std::size_t>::max();
+    std::vector<double> area(faces.size());
+    surface.triangles.resize(faces.size());
+    std::atomic<std::size_t> first_bad{kNoFace};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 4096),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          for (std::size_t i = range.begin(); i != range.end(); ++i)
+                          {
+                              const HalfedgeHandle h0 = mesh.halfedge_handle(faces[i]);
+                              const HalfedgeHandle h1 = mesh.next_halfedge_handle(h0);
+                              const HalfedgeHandle h2 = mesh.next_halfedge_handle(h1);
+                              auto& t = surface.triangles[i];
+                              t[0] = mesh.point(mesh.to_vertex_handle(h0)) + shift;
+                              t[1] = mesh.point(mesh.to_vertex_handle(h1)) + shift;
+                              t[2] = mesh.point(mesh.to_vertex_handle(h2)) + shift;
+                              if (!finite(t[0]) || !finite(t[1]) || !finite(t[2]))
+                              {
+                                  std::size_t seen = first_bad.load();
+                                  while (i < seen && !first_bad.compare_exchange_weak(seen, i))
+                                  {
+                                  }
+                              }
+                              area[i] = 0.5 * OpenMesh::cross(t[1] - t[0], t[2] - t[0]).norm();
+                          }
+                      });
+    if (const std::size_t bad = first_bad.load(); bad != kNoFace)
+    {
+        return Status::error(Errc::invalid_geometry, std::string(name) + ": face " +
+                                                         std::to_string(faces[bad].idx()) +
+                                                         " has a non-finite corner");
+    }
+    surface.cumulative_area.resize(faces.size());
+    double total = 0.0;
+    for (std::size_t i = 0; i < faces.size(); ++i)
+    {
+        total += area[i];
+        surface.cumulative_area[i] = total;
+    }
+    if (!(total > 0.0))
     {
         return Status::error(Errc::empty_mesh,
                              std::string(name) + ": no face of positive area to measure");

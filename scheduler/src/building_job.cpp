@@ -6,6 +6,7 @@
 
 #include "citylod/core/io.h"
 #include "citylod/core/simplify.h"
+
 #include "detail/output_names.h"
 #include "detail/plain_gh.h"
 
@@ -45,8 +46,8 @@ std::array<double, 6> world_bbox(const Mesh& mesh)
 // metres, so the LOD files hold small numbers and a viewer finds the building standing at z >= 0.
 std::array<double, 3> local_origin(const std::array<double, 6>& bbox)
 {
-    return {std::round(0.5 * (bbox[0] + bbox[3])) + 0.0, std::round(0.5 * (bbox[1] + bbox[4])) + 0.0,
-            std::floor(bbox[2]) + 0.0};
+    return {std::round(0.5 * (bbox[0] + bbox[3])) + 0.0,
+            std::round(0.5 * (bbox[1] + bbox[4])) + 0.0, std::floor(bbox[2]) + 0.0};
 }
 
 class BuildingJob
@@ -165,8 +166,8 @@ private:
         const double estimate_mb = static_cast<double>(faces) * kBytesPerFace / 1048576.0;
         if (limit_mb > 0.0 && estimate_mb > limit_mb)
         {
-            fail("memory limit of " + nlohmann::json(limit_mb).dump() + " MB exceeded: " +
-                 std::to_string(faces) + " " + what + " need about " +
+            fail("memory limit of " + nlohmann::json(limit_mb).dump() +
+                 " MB exceeded: " + std::to_string(faces) + " " + what + " need about " +
                  std::to_string(static_cast<long long>(std::ceil(estimate_mb))) + " MB");
             return false;
         }
@@ -225,7 +226,8 @@ private:
             locks.assign(loaded->locked_vertices.begin(), loaded->locked_vertices.end());
             locks.resize(mesh.n_vertices(), 0);
         }
-        const Progress progress{.report = [this](std::string_view, double) { return !over_time(); }};
+        const Progress progress{.report = [this](std::string_view, double)
+                                { return !over_time(); }};
 
         const auto simplify_start = Clock::now();
         auto simplified = simplify(mesh, config_.simplify, config_.lods, locks, &progress);
@@ -242,9 +244,9 @@ private:
         timing_["simplify_s"] = seconds_since(simplify_start);
         if (!simplified)
         {
-            fail(simplified.status.code == Errc::cancelled ? time_message("while simplifying")
-                                                           : "simplify: " +
-                                                                 simplified.status.detail);
+            fail(simplified.status.code == Errc::cancelled
+                     ? time_message("while simplifying")
+                     : "simplify: " + simplified.status.detail);
             return;
         }
         if (over_time())

@@ -2,10 +2,9 @@
 
 #include <array>
 #include <fstream>
+#include <openssl/evp.h>
 #include <stdexcept>
 #include <vector>
-
-#include <openssl/evp.h>
 
 namespace citylod::scheduler::detail
 {

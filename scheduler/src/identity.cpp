@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include "citylod/config/load.h"
+
 #include "detail/hash.h"
 
 namespace citylod::scheduler::detail

@@ -138,8 +138,8 @@ Result<std::string> merge_manifests(std::span<const std::string> manifests)
         else if (document["run_id"] != header["run_id"])
         {
             return Status::error(Errc::bad_params,
-                                 name + ": run id " + document["run_id"].dump() +
-                                     " differs from " + header["run_id"].dump() +
+                                 name + ": run id " + document["run_id"].dump() + " differs from " +
+                                     header["run_id"].dump() +
                                      " (not a job of the same city and parameters)");
         }
         for (auto& building : document["buildings"])
@@ -181,8 +181,8 @@ Result<std::string> merge_manifests(std::span<const std::string> manifests)
         tile_list.push_back(std::move(tile));
     }
     const OrderedJson timing = {{"total_s", seconds}};
-    return detail::dump_manifest(detail::assemble_manifest(header, std::move(building_list),
-                                                           std::move(tile_list), timing));
+    return detail::dump_manifest(
+        detail::assemble_manifest(header, std::move(building_list), std::move(tile_list), timing));
 }
 
 }  // namespace citylod::scheduler

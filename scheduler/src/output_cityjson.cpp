@@ -356,11 +356,15 @@ void remap_indices(Json& node, const std::vector<std::uint32_t>& map)
     }
 }
 
-// Merges features (vertices local to each) into one CityJSON object with shared vertices.
-Result<Json> merge_features(Json header, std::vector<Json> features)
+// Merges features (vertices local to each) into the text of one CityJSON object with shared
+// vertices. Assembled as text: nlohmann's ordered objects look keys up linearly, which would make
+// a city of n buildings cost n^2.
+Result<std::string> merge_features(Json header, std::vector<Json> features,
+                                   std::size_t* vertex_count = nullptr)
 {
     VertexPool pool;
-    Json& objects = header["CityObjects"];
+    std::unordered_set<std::string> ids;
+    std::string objects;
     for (std::size_t f = 0; f < features.size(); ++f)
     {
         Json& feature = features[f];
@@ -387,7 +391,7 @@ Result<Json> merge_features(Json header, std::vector<Json> features)
         }
         for (auto& [id, object] : feature["CityObjects"].items())
         {
-            if (objects.contains(id))
+            if (!ids.insert(id).second)
             {
                 return Status::error(Errc::parse_error,
                                      where + ": CityObject '" + id + "' appears twice");
@@ -425,7 +429,13 @@ Result<Json> merge_features(Json header, std::vector<Json> features)
                     remap_indices(geometry["boundaries"], map);
                 }
             }
-            objects[id] = std::move(object);
+            if (!objects.empty())
+            {
+                objects.push_back(',');
+            }
+            objects += dump(Json(id));
+            objects.push_back(':');
+            objects += dump(object);
         }
     }
     std::array<double, 6> extent{};
@@ -448,12 +458,40 @@ Result<Json> merge_features(Json header, std::vector<Json> features)
             }
         }
     }
+    Json head = Json::object();
+    for (auto& [key, value] : header.items())
+    {
+        if (key == "CityObjects" || key == "vertices")
+        {
+            continue;
+        }
+        head[key] = std::move(value);
+    }
     if (!pool.list().empty())
     {
-        header["metadata"]["geographicalExtent"] = extent;
+        head["metadata"]["geographicalExtent"] = extent;
     }
-    header["vertices"] = pool.list();
-    return header;
+    std::string text = dump(head);
+    text.pop_back();  // the closing brace: CityObjects and vertices follow
+    text += ",\"CityObjects\":{";
+    text += objects;
+    text += "},\"vertices\":[";
+    for (std::size_t i = 0; i < pool.list().size(); ++i)
+    {
+        const IntVertex& v = pool.list()[i];
+        if (i > 0)
+        {
+            text.push_back(',');
+        }
+        text += '[' + std::to_string(v[0]) + ',' + std::to_string(v[1]) + ',' +
+                std::to_string(v[2]) + ']';
+    }
+    text += "]}";
+    if (vertex_count != nullptr)
+    {
+        *vertex_count = pool.list().size();
+    }
+    return text;
 }
 
 Result<Json> parse_line(std::string_view text, const std::string& where)
@@ -586,12 +624,12 @@ Status write_cityjson_from_features(const std::filesystem::path& path, std::stri
         }
         parsed.push_back(std::move(*line));
     }
-    Result<Json> merged = merge_features(std::move(*parsed_header), std::move(parsed));
+    Result<std::string> merged = merge_features(std::move(*parsed_header), std::move(parsed));
     if (!merged.ok())
     {
         return Status::error(merged.status.code, name + ": " + merged.status.detail);
     }
-    return write_file_atomic(path, dump(*merged));
+    return write_file_atomic(path, *merged);
 }
 
 Result<CityJsonReport> write_cityjson(const std::filesystem::path& path,
@@ -616,14 +654,13 @@ Result<CityJsonReport> write_cityjson(const std::filesystem::path& path,
     {
         return features.status;
     }
-    Result<Json> merged =
-        merge_features(header_json(georef, *transform, options, nullptr), std::move(*features));
+    Result<std::string> merged = merge_features(header_json(georef, *transform, options, nullptr),
+                                                std::move(*features), &report.vertices);
     if (!merged.ok())
     {
         return merged.status;
     }
-    report.vertices = (*merged)["vertices"].size();
-    status = write_file_atomic(path, dump(*merged));
+    status = write_file_atomic(path, *merged);
     if (!status.ok())
     {
         return status;

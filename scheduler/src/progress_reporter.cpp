@@ -129,10 +129,9 @@ void ProgressReporter::draw(bool)
     if (mode_ == ProgressMode::bar)
     {
         constexpr int kWidth = 30;
-        const double fraction =
-            buildings_total_ > 0
-                ? static_cast<double>(buildings_done_) / static_cast<double>(buildings_total_)
-                : 1.0;
+        const double fraction = buildings_total_ > 0 ? static_cast<double>(buildings_done_) /
+                                                           static_cast<double>(buildings_total_)
+                                                     : 1.0;
         const int filled = static_cast<int>(fraction * kWidth);
         std::string bar(static_cast<std::size_t>(filled), '#');
         bar.resize(kWidth, '.');
@@ -144,9 +143,8 @@ void ProgressReporter::draw(bool)
     }
     else if (mode_ == ProgressMode::log)
     {
-        spdlog::info("{}/{} buildings{}, {}, elapsed {}, ETA {}", buildings_done_,
-                     buildings_total_, failures, rate_text(rate), clock_text(elapsed),
-                     clock_text(eta));
+        spdlog::info("{}/{} buildings{}, {}, elapsed {}, ETA {}", buildings_done_, buildings_total_,
+                     failures, rate_text(rate), clock_text(elapsed), clock_text(eta));
     }
 }
 

@@ -82,15 +82,15 @@ std::string text_at(const Json& object, const char* key)
         return {};
     }
     const auto it = object.find(key);
-    if (it == object.end())
+    if (it == object.end() || it->is_null())
     {
         return {};
     }
     return it->is_string() ? it->get<std::string>() : it->dump();
 }
 
-// Seconds of a building: timing.total_seconds, timing.seconds or timing.total, else the sum of
-// the numbers under timing.
+// Seconds of a building: timing.total_s (the scheduler's key), total_seconds, seconds or total,
+// else the sum of the numbers under timing.
 double seconds_of(const Json& entry)
 {
     const auto it = entry.find("timing");
@@ -98,7 +98,7 @@ double seconds_of(const Json& entry)
     {
         return NAN;
     }
-    for (const char* key : {"total_seconds", "seconds", "total"})
+    for (const char* key : {"total_s", "total_seconds", "seconds", "total"})
     {
         const double value = get(*it, key);
         if (std::isfinite(value))
@@ -292,7 +292,7 @@ Result<std::string> render_run_report(std::string_view manifest_json,
     double run_seconds = NAN;
     if (manifest.contains("timing"))
     {
-        for (const char* key : {"total_seconds", "wall_seconds", "seconds", "total"})
+        for (const char* key : {"total_s", "total_seconds", "wall_seconds", "seconds", "total"})
         {
             run_seconds = get(manifest["timing"], key);
             if (std::isfinite(run_seconds))
@@ -309,12 +309,26 @@ Result<std::string> render_run_report(std::string_view manifest_json,
     html += "<table class=\"summary\">";
     const auto summary = [&](const std::string& name, const std::string& value)
     { html += "<tr><td>" + escape(name) + "</td><td>" + value + "</td></tr>"; };
-    for (const char* key : {"run_id", "tool_version", "crs"})
+    for (const char* key : {"run_id", "tool_version"})
     {
         const std::string value = text_at(manifest, key);
         if (!value.empty())
         {
             summary(key, escape(value));
+        }
+    }
+    // The scheduler's manifest has crs as an object {input, epsg, ...}; plain text is accepted too.
+    if (manifest.contains("crs"))
+    {
+        const Json& crs = manifest["crs"];
+        std::string value = crs.is_object() ? text_at(crs, "input") : text_at(manifest, "crs");
+        if (value.empty() && crs.is_object() && std::isfinite(get(crs, "epsg")))
+        {
+            value = "EPSG:" + count(get(crs, "epsg"));
+        }
+        if (!value.empty())
+        {
+            summary("crs", escape(value));
         }
     }
     summary("buildings", std::to_string(rows->size()) + " (" + std::to_string(ok) + " ok, " +

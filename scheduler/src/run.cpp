@@ -14,6 +14,8 @@
 // the progress on. Outputs depend on the building alone and the manifest is sorted by id, so the
 // bytes do not depend on the thread count or the order buildings finish in.
 
+#include "citylod/scheduler/run.h"
+
 #include <algorithm>
 #include <chrono>
 #include <tuple>
@@ -26,9 +28,9 @@
 
 #include "citylod/config/load.h"
 #include "citylod/core/io.h"
-#include "citylod/scheduler/run.h"
 #include "citylod/scheduler/threads.h"
 #include "citylod/tiler/georef.h"
+
 #include "detail/building_job.h"
 #include "detail/identity.h"
 #include "detail/journal.h"
@@ -76,8 +78,8 @@ detail::BboxToWgs84 make_wgs84_converter(const tiler::GeoReference& georef)
     }
     using Converters = tbb::enumerable_thread_specific<std::optional<tiler::Wgs84Converter>>;
     auto converters = std::make_shared<Converters>();
-    return [converters, georef](const std::array<double, 6>& bbox)
-               -> std::optional<std::array<double, 6>>
+    return [converters,
+            georef](const std::array<double, 6>& bbox) -> std::optional<std::array<double, 6>>
     {
         std::optional<tiler::Wgs84Converter>& converter = converters->local();
         if (!converter)
@@ -96,9 +98,9 @@ detail::BboxToWgs84 make_wgs84_converter(const tiler::GeoReference& georef)
             {
                 for (int ix = 0; ix < 3; ++ix)
                 {
-                    const std::array<double, 3> point{
-                        bbox[0] + 0.5 * ix * (bbox[3] - bbox[0]),
-                        bbox[1] + 0.5 * iy * (bbox[4] - bbox[1]), iz == 0 ? bbox[2] : bbox[5]};
+                    const std::array<double, 3> point{bbox[0] + 0.5 * ix * (bbox[3] - bbox[0]),
+                                                      bbox[1] + 0.5 * iy * (bbox[4] - bbox[1]),
+                                                      iz == 0 ? bbox[2] : bbox[5]};
                     auto lonlat = converter->to_wgs84(point);
                     if (!lonlat)
                     {
@@ -222,7 +224,7 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
     }
     tbb::task_arena arena(*threads);
 
-    const ErrorParams error_params;
+    const ErrorParams& error_params = config.metrics;
     const auto hash_start = Clock::now();
     auto identity = arena.execute(
         [&] { return detail::compute_identity(config, city, error_params, context.tool_version); });
@@ -284,7 +286,8 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
         spdlog::info("resuming: {} of {} buildings are done already", summary.resumed,
                      selected.size());
     }
-    std::stable_sort(pending.begin(), pending.end(), [&](std::size_t a, std::size_t b)
+    std::stable_sort(pending.begin(), pending.end(),
+                     [&](std::size_t a, std::size_t b)
                      { return buildings[a].face_estimate > buildings[b].face_estimate; });
 
     const double budget = config.memory_budget_mb > 0.0 ? config.memory_budget_mb * 1048576.0
@@ -354,8 +357,10 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
                             }
                         });
             flow::function_node<std::size_t, Finished> simplify_node(
-                graph, flow::unlimited, [&](std::size_t index)
-                { return Finished{index, detail::process_building(settings, index)}; });
+                graph, flow::unlimited,
+                [&](std::size_t index) {
+                    return Finished{index, detail::process_building(settings, index)};
+                });
             flow::function_node<Finished, Freed> record(
                 graph, flow::serial,
                 [&](const Finished& finished)
@@ -401,8 +406,7 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
                                       ? entry["error"].get<std::string>()
                                       : std::string("failed")});
         }
-        summary.fallbacks +=
-            entry.contains("fallback") && !entry["fallback"].is_null() ? 1U : 0U;
+        summary.fallbacks += entry.contains("fallback") && !entry["fallback"].is_null() ? 1U : 0U;
         entries.push_back(entry);
     }
 
@@ -411,8 +415,8 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
     std::vector<OrderedJson> tile_entries;
     if (config.output.tiles && context.reassemble_tiles && !context.only && !config.select.bbox)
     {
-        auto tiles = arena.execute(
-            [&] { return detail::assemble_tiles(config, city, out_dir, entries); });
+        auto tiles =
+            arena.execute([&] { return detail::assemble_tiles(config, city, out_dir, entries); });
         if (!tiles)
         {
             return tiles.status;
@@ -427,9 +431,8 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
                                 {"hash_s", hash_seconds},
                                 {"buildings_s", build_seconds},
                                 {"tiles_s", tiles_seconds}};
-    const OrderedJson manifest =
-        detail::manifest_document(*identity, context.tool_version, std::move(entries),
-                                  std::move(tile_entries), timing);
+    const OrderedJson manifest = detail::manifest_document(
+        *identity, context.tool_version, std::move(entries), std::move(tile_entries), timing);
     summary.manifest = out_dir / context.manifest_name;
     if (Status written = write_file_atomic(summary.manifest, detail::dump_manifest(manifest));
         !written)

@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include "citylod/core/io.h"
+
 #include "detail/output_names.h"
 #include "detail/plain_gh.h"
 
@@ -49,8 +50,8 @@ void append_mesh(Mesh& merged, const Mesh& part, const Vec3d& offset)
 
 std::array<double, 3> tile_origin(const std::array<double, 6>& bbox)
 {
-    return {std::round(0.5 * (bbox[0] + bbox[3])) + 0.0, std::round(0.5 * (bbox[1] + bbox[4])) + 0.0,
-            std::floor(bbox[2]) + 0.0};
+    return {std::round(0.5 * (bbox[0] + bbox[3])) + 0.0,
+            std::round(0.5 * (bbox[1] + bbox[4])) + 0.0, std::floor(bbox[2]) + 0.0};
 }
 
 struct TileOutcome
@@ -183,7 +184,8 @@ TileOutcome assemble_one(const config::RunConfig& config, const tiler::City& cit
         {
             for (config::OutputFormat format : config.output.formats)
             {
-                const std::string file = folder + "/lod" + std::to_string(k) + config::extension(format);
+                const std::string file =
+                    folder + "/lod" + std::to_string(k) + config::extension(format);
                 WriteOptions options;
                 options.binary = config.output.ply_binary;
                 if (Status written = write_mesh(merged, out_dir / file, options); !written)
@@ -198,8 +200,7 @@ TileOutcome assemble_one(const config::RunConfig& config, const tiler::City& cit
         entry["lods"].push_back(lod);
     }
     entry["status"] = "ok";
-    entry["timing"] = {
-        {"total_s", std::chrono::duration<double>(Clock::now() - start).count()}};
+    entry["timing"] = {{"total_s", std::chrono::duration<double>(Clock::now() - start).count()}};
     return outcome;
 }
 

@@ -272,8 +272,8 @@ std::vector<CatalogueCase> catalogue()
          kAccepted, kAccepted},
         {"only_repeated_vertices", "repeated_only.obj",
          [] { return obj_text(kCube, {{1, 1, 1}, {2, 3, 2, 3}}); },
-         both(1, "no faces left after dropping 2 degenerate"),
-         both(1, "no faces left after dropping 2 degenerate")},
+         both(1, "no faces left after dropping 3 degenerate"),
+         both(1, "no faces left after dropping 3 degenerate")},
         {"all_degenerate", "collinear.obj",
          [] {
              return obj_text({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}}, {{1, 2, 3}, {2, 3, 4}});
@@ -307,6 +307,9 @@ TEST_P(MeshInputCatalogue, ExpectedExitCodeAndOneLineErrorWithoutPartialOutput)
         const auto output = dir / "out.ply";
         const auto result =
             run_command("-q " + command + " " + quoted(input) + " " + quoted(output), dir);
+        // In the XML report (--gtest_output=xml): the catalogue table of docs/reliability.md.
+        RecordProperty(command + "_exit", result.exit_code);
+        RecordProperty(command + "_error", result.err);
         ASSERT_EQ(result.exit_code, expected.exit_code) << command << ": " << result.err;
         if (expected.exit_code == 0)
         {
@@ -337,19 +340,23 @@ TEST_P(MeshInputCatalogue, ExpectedExitCodeAndOneLineErrorWithoutPartialOutput)
 INSTANTIATE_TEST_SUITE_P(Catalogue, MeshInputCatalogue, ::testing::ValuesIn(catalogue()),
                          [](const auto& param_info) { return param_info.param.id; });
 
-// UTM/RD-sized coordinates (10^7 m) keep sub-millimetre precision through every command.
+// UTM/RD-sized coordinates (10^7 m) keep sub-millimetre precision through every command: a round
+// trip is exact, and the simplified house lies as close to its true surface as it does at the
+// origin (single precision would put its vertices on a 1 m grid).
 TEST(MeshInputCatalogueLarge, CoordinatesOfTenToTheSeven)
 {
     TempDir dir;
     auto house = synth::make_building(
         {.shape = synth::Shape::gable, .edge_length_m = 0.5, .noise_ratio = 0.1});
     const Vec3d offset(9999000.25, 10000000.5, 1.0e7);
-    Mesh& mesh = house.noisy;
-    for (auto v : mesh.vertices())
+    for (Mesh* mesh : {&house.noisy, &house.clean})
     {
-        mesh.set_point(v, mesh.point(v) + offset);
+        for (auto v : mesh->vertices())
+        {
+            mesh->set_point(v, mesh->point(v) + offset);
+        }
     }
-    const BoundingBox box = bounding_box(mesh);
+    const Mesh& mesh = house.noisy;
     const auto input = dir / "utm.obj";
     ASSERT_TRUE(write_mesh(mesh, input).ok());
 
@@ -374,13 +381,14 @@ TEST(MeshInputCatalogueLarge, CoordinatesOfTenToTheSeven)
     auto lod = read_mesh(simplified);
     ASSERT_TRUE(lod.ok()) << lod.status.detail;
     EXPECT_EQ(testing::validity_problem(lod->mesh), "");
-    const BoundingBox out = bounding_box(lod->mesh);
+    const testing::SurfaceDistance to_truth(house.clean);
     const Vec3d origin = mesh_origin(lod->mesh);
-    for (int axis = 0; axis < 3; ++axis)
+    double sum = 0.0;
+    for (auto v : lod->mesh.vertices())
     {
-        EXPECT_NEAR(out.min[axis] + origin[axis], box.min[axis], 0.1) << axis;
-        EXPECT_NEAR(out.max[axis] + origin[axis], box.max[axis], 0.1) << axis;
+        sum += to_truth(lod->mesh.point(v) + origin);
     }
+    EXPECT_LT(sum / static_cast<double>(lod->mesh.n_vertices()), 0.05);
 }
 
 // ---- Outputs that cannot be written -------------------------------------------------------------

@@ -10,6 +10,7 @@
 
 #include "citylod/core/io.h"
 #include "citylod/synth/building.h"
+
 #include "cli_runner.h"
 
 namespace citylod
@@ -44,7 +45,7 @@ void write_city(const std::filesystem::path& path, int houses = 3)
         for (auto v : house.vertices())
         {
             map[static_cast<std::size_t>(v.idx())] =
-                city.add_vertex(house.point(v) + Vec3d(40.0 * i, 0.0, 0.0));
+                city.add_vertex(house.point(v) + Vec3d(40.0 * static_cast<double>(i), 0.0, 0.0));
         }
         for (auto f : house.faces())
         {
@@ -144,7 +145,8 @@ TEST(RunCli, ConfigFileAndFlagsGiveTheSameRunForAnyThreadCount)
         "output": {"folder": "from-file"},
         "threads": 2
     })");
-    const auto result = run_command("run " + quoted(dir / "city.json") + " --threads 1 --progress none", dir);
+    const auto result =
+        run_command("run " + quoted(dir / "city.json") + " --threads 1 --progress none", dir);
     ASSERT_EQ(result.exit_code, 0) << result.err;
     EXPECT_EQ(mesh_files(dir / "flags"), mesh_files(dir / "from-file"));
     EXPECT_EQ(without_timing(read_json(dir / "flags/manifest.json")),
@@ -154,13 +156,15 @@ TEST(RunCli, ConfigFileAndFlagsGiveTheSameRunForAnyThreadCount)
 TEST(RunCli, BadConfigIsOneLineNamingTheJsonPath)
 {
     TempDir dir;
-    testing::write_text(dir / "city.json", R"({"input": {"path": "x.obj"}, "lods": [{"ratio": 2}]})");
+    testing::write_text(dir / "city.json",
+                        R"({"input": {"path": "x.obj"}, "lods": [{"ratio": 2}]})");
     const auto result = run_command("run " + quoted(dir / "city.json"), dir);
     EXPECT_EQ(result.exit_code, 2);
     EXPECT_EQ(testing::line_count(result.err), 1U) << result.err;
     EXPECT_NE(result.err.find("city.json: /lods/0/ratio: must be in (0,1]"), std::string::npos)
         << result.err;
-    const auto flag = run_command("run " + quoted(dir / "city.json") + " --lods auto --threads 0", dir);
+    const auto flag =
+        run_command("run " + quoted(dir / "city.json") + " --lods auto --threads 0", dir);
     EXPECT_EQ(flag.exit_code, 2);
     EXPECT_NE(flag.err.find("--threads: /threads: must be >= 1"), std::string::npos) << flag.err;
     const auto no_input = run_command("run --out " + quoted(dir / "o"), dir);
@@ -183,7 +187,8 @@ TEST(RunCli, FailedBuildingsExitNonZeroWithTheirInputsKept)
     {
         EXPECT_EQ(building["status"], "failed");
         ASSERT_TRUE(building["failed_input"].is_string());
-        EXPECT_TRUE(std::filesystem::exists(dir / "out" / building["failed_input"].get<std::string>()));
+        EXPECT_TRUE(
+            std::filesystem::exists(dir / "out" / building["failed_input"].get<std::string>()));
     }
 }
 
@@ -195,7 +200,8 @@ TEST(RunCli, PrintDefaultsIsACompleteConfigThatParses)
     const json defaults = json::parse(printed.out);
     EXPECT_TRUE(defaults.contains("//simplify"));
     testing::write_text(dir / "defaults.json", printed.out);
-    const auto checked = run_command("config " + quoted(dir / "defaults.json") + " --threads 3", dir);
+    const auto checked =
+        run_command("config " + quoted(dir / "defaults.json") + " --threads 3", dir);
     ASSERT_EQ(checked.exit_code, 0) << checked.err;
     const json effective = json::parse(checked.out);
     EXPECT_EQ(effective["threads"], 3);
@@ -206,8 +212,9 @@ TEST(RunCli, PrintDefaultsIsACompleteConfigThatParses)
 TEST(RunCli, KilledRunResumesToIdenticalOutputs)
 {
     TempDir dir;
-    write_city(dir / "city.obj", 4);
-    const std::string common = " --threads 1" + std::string(kFlags) + " --input " + quoted(dir / "city.obj");
+    write_city(dir / "city.obj", 6);
+    const std::string common =
+        " --threads 1" + std::string(kFlags) + " --input " + quoted(dir / "city.obj");
     ASSERT_EQ(run_command("run --out " + quoted(dir / "clean") + common, dir).exit_code, 0);
 
     const auto out = dir / "killed";
@@ -229,6 +236,8 @@ TEST(RunCli, KilledRunResumesToIdenticalOutputs)
     {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
+    // Killed part-way: the manifest, written last, is not there yet.
+    EXPECT_FALSE(std::filesystem::exists(out / "manifest.json"));
     const auto resumed = run_command("run --out " + quoted(out) + common, dir);
     ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
     EXPECT_EQ(mesh_files(dir / "clean"), mesh_files(out));

@@ -216,6 +216,38 @@ int epsg_code(const OGRSpatialReference& srs)
     return 0;
 }
 
+OGRSpatialReference horizontal_crs(const OGRSpatialReference& srs)
+{
+    GdalErrorScope errors;
+    OGRSpatialReference horizontal(srs);
+    if (horizontal.IsCompound() != 0)
+    {
+        const char* key = horizontal.IsProjected() != 0 ? "PROJCS" : "GEOGCS";
+        const char* name = horizontal.GetAuthorityName(key);
+        const char* code = horizontal.GetAuthorityCode(key);
+        OGRSpatialReference by_code;
+        if (name != nullptr && code != nullptr && EQUAL(name, "EPSG") &&
+            by_code.importFromEPSG(std::atoi(code)) == OGRERR_NONE)
+        {
+            horizontal = by_code;
+        }
+        else
+        {
+            horizontal.StripVertical();
+        }
+    }
+    horizontal.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    return horizontal;
+}
+
+OGRSpatialReference wgs84_crs()
+{
+    OGRSpatialReference wgs84;
+    wgs84.importFromEPSG(4326);
+    wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    return wgs84;
+}
+
 std::string to_wkt(const OGRSpatialReference& srs)
 {
     GdalErrorScope errors;

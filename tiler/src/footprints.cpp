@@ -173,13 +173,12 @@ Result<Frame> make_frame(const fs::path& file, const OGRSpatialReference* source
                            ": footprints have no CRS; taken to be in the mesh's CRS");
         return frame;
     }
-    OGRSpatialReference from(*source);
-    from.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    const OGRSpatialReference from = horizontal_crs(*source);
     OGRSpatialReference to;
     GdalErrorScope errors;
     if (georef.enu)
     {
-        to.SetWellKnownGeogCS("WGS84");
+        to = wgs84_crs();
         frame.enu = std::make_unique<GeographicLib::LocalCartesian>(georef.enu_lat_deg,
                                                                     georef.enu_lon_deg, 0.0);
     }
@@ -190,16 +189,7 @@ Result<Frame> make_frame(const fs::path& file, const OGRSpatialReference* source
         {
             return crs.status;
         }
-        to = *crs->srs;
-        if (to.IsCompound() != 0)
-        {
-            to.StripVertical();
-        }
-    }
-    to.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-    if (from.IsCompound() != 0)
-    {
-        from.StripVertical();
+        to = horizontal_crs(*crs->srs);
     }
     if (from.IsSame(&to) != 0)
     {

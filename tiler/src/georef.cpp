@@ -207,17 +207,10 @@ Result<Wgs84Converter> Wgs84Converter::create(const GeoReference& georeference)
         return crs.status;
     }
     detail::GdalErrorScope errors;
-    OGRSpatialReference wgs84;
-    wgs84.SetWellKnownGeogCS("WGS84");
-    wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    const OGRSpatialReference wgs84 = detail::wgs84_crs();
     // The horizontal part only: a compound CRS with a vertical datum would need geoid grids, and
     // the height stays the CRS height (see the header).
-    OGRSpatialReference horizontal(*crs->srs);
-    if (horizontal.IsCompound() != 0)
-    {
-        horizontal.StripVertical();
-    }
-    horizontal.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    const OGRSpatialReference horizontal = detail::horizontal_crs(*crs->srs);
     impl->transform.reset(OGRCreateCoordinateTransformation(&horizontal, &wgs84));
     if (!impl->transform)
     {

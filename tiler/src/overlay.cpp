@@ -66,24 +66,15 @@ struct Poly
 class Overlay
 {
 public:
-    Overlay(const Vec3d& a, const Vec3d& b, const Vec3d& c, const CellIndex& cells)
-        : cells_(cells)
+    Overlay(const Vec3d& a, const Vec3d& b, const Vec3d& c, const CellIndex& cells,
+            std::vector<std::uint32_t> segments)
+        : cells_(cells), segments_(std::move(segments))
     {
         pts_ = {a, b, c};
     }
 
     void run(std::vector<Piece>& out)
     {
-        const double minx = std::min({pts_[0][0], pts_[1][0], pts_[2][0]});
-        const double maxx = std::max({pts_[0][0], pts_[1][0], pts_[2][0]});
-        const double miny = std::min({pts_[0][1], pts_[1][1], pts_[2][1]});
-        const double maxy = std::max({pts_[0][1], pts_[1][1], pts_[2][1]});
-        cells_.segments_near(minx, miny, maxx, maxy, segments_);
-        if (segments_.empty())
-        {
-            whole(out);
-            return;
-        }
         collect_vertices();
         const double area2 = cross2(pts_[1][0] - pts_[0][0], pts_[1][1] - pts_[0][1],
                                     pts_[2][0] - pts_[0][0], pts_[2][1] - pts_[0][1]);
@@ -688,7 +679,17 @@ void overlay_triangle(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Cell
         out.push_back(Piece{{a, b, c}, -1});
         return;
     }
-    Overlay overlay(a, b, c, cells);
+    // Most triangles are far from any outline: one owner, no allocation beyond the piece.
+    thread_local std::vector<std::uint32_t> segments;
+    cells.segments_near(std::min({a[0], b[0], c[0]}), std::min({a[1], b[1], c[1]}),
+                        std::max({a[0], b[0], c[0]}), std::max({a[1], b[1], c[1]}), segments);
+    if (segments.empty())
+    {
+        out.push_back(Piece{{a, b, c},
+                            cells.owner((a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0)});
+        return;
+    }
+    Overlay overlay(a, b, c, cells, segments);
     overlay.run(out);
 }
 

@@ -352,8 +352,12 @@ void add_gen_command(CLI::App& app)
     command->add_option("--format", options->format, "obj (default), ply or off");
     command->add_option("--from-cityjson", options->cityjson,
                         "Real buildings from a CityJSON file (finest LoD) as the truth");
-    command->add_option("--building", options->building_ids,
-                        "Only this CityJSON building (repeatable)");
+    command
+        ->add_option("--building", options->building_ids,
+                     "Only this CityJSON building (repeatable, or ID,ID,...)")
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+        ->delimiter(',');
     command->add_option("--max-buildings", options->max_buildings,
                         "At most this many CityJSON buildings, in id order");
     command->add_option("--city", options->city,

@@ -22,8 +22,9 @@ void RunFlags::add_to(CLI::App& command)
 {
     command.add_option("CONFIG", config_file_, "Run configuration (JSON, docs/config.md)");
     const auto add = [this](CLI::Option* option, std::string pointer,
-                            std::function<nlohmann::json()> value)
-    { flags_.push_back({option, std::move(pointer), std::move(value)}); };
+                            std::function<nlohmann::json()> value) {
+        flags_.push_back({option, std::move(pointer), std::move(value)});
+    };
 
     add(command.add_option("--input", input_, "City input: a mesh file or a tiled export folder"),
         "/input/path", [this] { return absolute_path(input_); });
@@ -52,8 +53,7 @@ void RunFlags::add_to(CLI::App& command)
         "/threads", [this] { return nlohmann::json(threads_); });
     add(command.add_option("--lods", lods_, "LOD chain, e.g. 0.5,0.1,auto"), "/lods",
         [this] { return nlohmann::json(lods_); });
-    add(command.add_option("--formats", formats_, "Mesh formats per LOD: obj,ply")
-            ->delimiter(','),
+    add(command.add_option("--formats", formats_, "Mesh formats per LOD: obj,ply")->delimiter(','),
         "/output/formats", [this] { return nlohmann::json(formats_); });
     add(command.add_option("--memory-budget", memory_budget_mb_,
                            "Memory budget of the buildings in flight, MB (0 = half the RAM)"),
@@ -66,8 +66,9 @@ void RunFlags::add_to(CLI::App& command)
     add(command.add_flag("--no-fallback-gh", no_fallback_gh_,
                          "Do not retry failed buildings with plain Garland-Heckbert"),
         "/fallback_gh", [] { return nlohmann::json(false); });
-    add(command.add_option("--metric", metric_,
-                           "Quadric: hierarchical (paper) or gh (Garland-Heckbert)")
+    add(command
+            .add_option("--metric", metric_,
+                        "Quadric: hierarchical (paper) or gh (Garland-Heckbert)")
             ->check(CLI::IsMember({"hierarchical", "gh"})),
         "/simplify/collapse/metric", [this] { return nlohmann::json(metric_); });
     add(command.add_flag("--no-filter", no_filter_, "Skip the filtering stage (ablation)"),
@@ -75,8 +76,8 @@ void RunFlags::add_to(CLI::App& command)
     add(command.add_option("--tiles", tiles_, "Only the buildings these tiles own: A,B,...")
             ->delimiter(','),
         "/select/tiles", [this] { return nlohmann::json(tiles_); });
-    add(command.add_option("--bbox", bbox_,
-                           "Only the buildings inside minx,miny,maxx,maxy (run CRS)")
+    add(command
+            .add_option("--bbox", bbox_, "Only the buildings inside minx,miny,maxx,maxy (run CRS)")
             ->delimiter(',')
             ->expected(4),
         "/select/bbox", [this] { return nlohmann::json(bbox_); });

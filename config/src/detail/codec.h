@@ -32,7 +32,8 @@ struct ConfigError
 [[nodiscard]] bool is_comment_key(std::string_view key);
 // "; did you mean 'x'?" for the closest of \p candidates within two edits (three for keys of six
 // characters or more), else "".
-[[nodiscard]] std::string suggestion(std::string_view key, const std::vector<std::string>& candidates);
+[[nodiscard]] std::string suggestion(std::string_view key,
+                                     const std::vector<std::string>& candidates);
 
 template <class T>
 struct Codec
@@ -180,18 +181,19 @@ public:
         return names;
     }
 
-    // The codec of a nested object of this type (missing keys keep the struct's defaults).
-    [[nodiscard]] Codec<S> codec() const
+    // The codec of a nested object of this type (missing keys keep \p defaults).
+    [[nodiscard]] Codec<S> codec(S defaults = S{}) const
     {
         ObjectCodec self = *this;
         Codec<S> result;
-        result.read = [self](const Json& value, const std::string& path)
+        result.read = [self, defaults](const Json& value, const std::string& path)
         {
-            S out{};
+            S out = defaults;
             self.read(value, path, out);
             return out;
         };
-        result.write = [self](const S& value, bool comments) { return self.write(value, comments); };
+        result.write = [self](const S& value, bool comments)
+        { return self.write(value, comments); };
         return result;
     }
 

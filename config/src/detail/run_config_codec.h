@@ -2,6 +2,7 @@
 // The whole run configuration document.
 
 #include "citylod/config/run_config.h"
+
 #include "detail/codec.h"
 
 namespace citylod::config::detail

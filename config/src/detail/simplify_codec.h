@@ -2,6 +2,7 @@
 // The "simplify" object: every SimplifyParams field, mirrored one to one.
 
 #include "citylod/core/simplify.h"
+
 #include "detail/codec.h"
 
 namespace citylod::config::detail

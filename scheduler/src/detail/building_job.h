@@ -22,9 +22,10 @@ namespace citylod::scheduler::detail
 
 //! Estimated peak memory of one building per input face: the loaded mesh and its reference copy,
 //! the filter's and the segmentation's arrays, the collapse heap and quadrics, the LOD snapshots
-//! and the error measurement's trees. Measured on synthetic buildings of 10^4-10^5 faces (peak RSS
-//! growth over the face count, docs/manifest.md), rounded up.
-inline constexpr double kBytesPerFace = 3000.0;
+//! and the error measurement's trees. Measured: peak RSS of `citylod run` on one synthetic gable
+//! grows by 0.73 kB per face from 29,200 to 116,256 faces (LODs 0.1,auto, one thread); twice
+//! that, for LOD chains with finer snapshots and the tiler's tile cache.
+inline constexpr double kBytesPerFace = 1500.0;
 
 //! Converts a CRS bbox (minx, miny, minz, maxx, maxy, maxz) to WGS84 (lon_min, lat_min, h_min,
 //! lon_max, lat_max, h_max); nullopt when the run has no georeference. Thread-safe.

@@ -20,7 +20,7 @@ namespace citylod::scheduler::detail
 //! tile that cannot be assembled gets status "failed" with its error; only an unwritable output
 //! stops the run (io_error).
 [[nodiscard]] Result<std::vector<nlohmann::ordered_json>> assemble_tiles(
-    const config::RunConfig& config, const tiler::City& city,
-    const std::filesystem::path& out_dir, const std::vector<nlohmann::ordered_json>& buildings);
+    const config::RunConfig& config, const tiler::City& city, const std::filesystem::path& out_dir,
+    const std::vector<nlohmann::ordered_json>& buildings);
 
 }  // namespace citylod::scheduler::detail

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "citylod/config/load.h"
+
 #include "cli_runner.h"
 
 namespace citylod::config
@@ -125,8 +126,7 @@ INSTANTIATE_TEST_SUITE_P(
                     "city.json: /threads: expected an integer, got a string"},
         BadDocument{R"({"threads": 2.5})",
                     "city.json: /threads: expected an integer, got a fractional number"},
-        BadDocument{R"({"input": "city/"})",
-                    "city.json: /input: expected an object, got a string"},
+        BadDocument{R"({"input": "city/"})", "city.json: /input: expected an object, got a string"},
         BadDocument{R"({"output": {"formats": "obj"}})",
                     "city.json: /output/formats: expected an array, got a string"},
         BadDocument{R"({"simplify": {"run_filter": 1}})",
@@ -154,7 +154,8 @@ INSTANTIATE_TEST_SUITE_P(
                     "city.json: /lods/0/auto: must be true (leave the LOD out instead)"},
         BadDocument{R"({"lods": [{"ratio": 0.5, "auto": true}]})",
                     "city.json: /lods/0: give exactly one of ratio, vertices, auto"},
-        BadDocument{R"({"lods": [{}]})", "city.json: /lods/0: expected one of ratio, vertices, auto"},
+        BadDocument{R"({"lods": [{}]})",
+                    "city.json: /lods/0: expected one of ratio, vertices, auto"},
         BadDocument{R"({"lods": []})", "city.json: /lods: must list at least one LOD"},
         BadDocument{R"({"lods": "0.5,x"})",
                     "city.json: /lods: LOD 'x' is neither a ratio in (0,1), a vertex count nor "
@@ -248,7 +249,8 @@ TEST(RunConfig, FileErrorsNameTheFile)
     testing::write_text(dir / "bad.json", R"({"lods": [{"ratio": 2}]})");
     const auto config = load_run_config(dir / "bad.json");
     ASSERT_FALSE(config.ok());
-    EXPECT_EQ(config.status.detail, (dir / "bad.json").string() + ": /lods/0/ratio: must be in (0,1]");
+    EXPECT_EQ(config.status.detail,
+              (dir / "bad.json").string() + ": /lods/0/ratio: must be in (0,1]");
     EXPECT_EQ(load_run_config(dir / "missing.json").status.code, Errc::io_error);
 }
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "citylod/config/load.h"
+
 #include "cli_runner.h"
 #include "json_schema.h"
 

@@ -87,9 +87,9 @@ std::size_t flipped_against_same_faces(const Mesh& mesh, const Mesh& reference)
     std::size_t flipped = 0;
     for (auto f : mesh.faces())
     {
-        flipped += OpenMesh::dot(geometric_normal(mesh, f), geometric_normal(reference, f)) < 0.0
-                       ? 1U
-                       : 0U;
+        const double d = OpenMesh::dot(geometric_normal(mesh, f), geometric_normal(reference, f));
+        flipped += d < 0.0 ? 1U : 0U;
+        if (d < 0.0) std::printf("DBG same: dot %.3f area %.2e ref area %.2e boundary %d\n", d, mesh.calc_face_area(f), reference.calc_face_area(f), int(mesh.is_boundary(f)));
     }
     return flipped;
 }
@@ -158,6 +158,7 @@ std::size_t flipped_against_nearest(const Mesh& mesh, const Mesh& reference, dou
             }
         }
         flipped += best < 0.0 ? 1U : 0U;
+        if (best < 0.0) std::printf("DBG nearest: best dot %.3f closest %.4f area %.2e\n", best, closest, mesh.calc_face_area(f));
     }
     return flipped;
 }
@@ -202,7 +203,11 @@ TEST_P(StagesOnSyntheticShapes, EveryStageKeepsAValidUnflippedMesh)
     EXPECT_EQ(stage_problem(mesh), "") << "after segment";
     EXPECT_EQ(flipped_against_same_faces(mesh, b.clean), 0U) << "after segment";
 
-    auto collapsed = collapse(mesh, *structure, collapse_params_for(shape, b.planes.size()));
+    CollapseParams cp = collapse_params_for(shape, b.planes.size());
+    if (std::getenv("NOSNAP")) cp.snap_to_planes = false;
+    std::printf("DBG faces in %zu\n", mesh.n_faces());
+    auto collapsed = collapse(mesh, *structure, cp);
+    std::printf("DBG faces out %zu\n", mesh.n_faces());
     ASSERT_TRUE(collapsed.ok()) << collapsed.status.detail;
     EXPECT_EQ(stage_problem(mesh), "") << "after collapse";
     EXPECT_LT(mesh.n_vertices(), b.noisy.n_vertices());
@@ -215,12 +220,14 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Combine(::testing::Values(Shape::plane, Shape::flat, Shape::gable, Shape::hip,
                                          Shape::l_shape, Shape::dormers, Shape::tower, Shape::dome,
                                          Shape::block, Shape::torus),
-                       ::testing::Values(0.0, 0.15, 0.3), ::testing::Values(1U, 7U)),
+                       ::testing::Values(0.0, 0.15, 0.3),
+                       ::testing::Values(std::uint64_t{1}, std::uint64_t{7})),
     [](const auto& param_info)
     {
-        const auto [shape, noise, seed] = param_info.param;
-        return std::string(synth::to_string(shape)) + "_noise" +
-               std::to_string(static_cast<int>(noise * 100)) + "_seed" + std::to_string(seed);
+        // std::get, not a structured binding: its commas would split the macro's arguments.
+        return std::string(synth::to_string(std::get<0>(param_info.param))) + "_noise" +
+               std::to_string(static_cast<int>(std::get<1>(param_info.param) * 100)) + "_seed" +
+               std::to_string(std::get<2>(param_info.param));
     });
 
 class StagesOnRealMeshes : public ::testing::TestWithParam<const char*>

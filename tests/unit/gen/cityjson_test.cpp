@@ -39,7 +39,7 @@ TEST_P(RealCityJson, DensifiedBuildingsLieOnTheirTruthPlanes)
     {
         GTEST_SKIP() << "shared data not present: " << file.path;
     }
-    auto model = read_cityjson(kModels / file.path, {.max_buildings = file.max_buildings});
+    auto model = read_cityjson(kModels / file.path, {.building_ids = {}, .max_buildings = file.max_buildings});
     ASSERT_TRUE(model.ok()) << model.status.detail;
     EXPECT_EQ(model->version, file.version);
     ASSERT_GE(model->buildings.size(), file.min_buildings);
@@ -83,7 +83,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(RealFile{"bag3d", "3dbag/multi_lod.json", 0, "2.0", 10},
                       RealFile{"delft", "delft_3dfier/delft.json", 25, "2.0", 25},
                       RealFile{"zurich", "zurich/zurich_subset_lod2.json", 15, "1.1", 15}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& test_case) { return test_case.param.name; });
 
 TEST(CityJson, TakesTheFinestLodAndHonoursTheTransform)
 {
@@ -134,7 +134,7 @@ TEST(CityJson, SelectsBuildingsByIdAndReportsBadInput)
     ASSERT_TRUE(one.ok()) << one.status.detail;
     ASSERT_EQ(one->buildings.size(), 1U);
     EXPECT_EQ(one->buildings[0].id, "2128302");
-    auto capped = read_cityjson(path, {.max_buildings = 3});
+    auto capped = read_cityjson(path, {.building_ids = {}, .max_buildings = 3});
     ASSERT_TRUE(capped.ok());
     EXPECT_EQ(capped->buildings.size(), 3U);
 

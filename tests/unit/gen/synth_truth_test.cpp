@@ -66,7 +66,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, EveryShape,
                          ::testing::Values(Shape::flat, Shape::gable, Shape::hip, Shape::l_shape,
                                            Shape::dormers, Shape::tower, Shape::dome, Shape::block,
                                            Shape::faceted_torus),
-                         [](const auto& info) { return std::string(synth::to_string(info.param)); });
+                         [](const auto& test_case) { return std::string(synth::to_string(test_case.param)); });
 
 // The noise is Gaussian along the normal with sigma = k x mean edge: measured on the displacements.
 TEST(SynthNoise, MeasuredLevelMatchesTheRequestedFractionOfTheMeanEdge)

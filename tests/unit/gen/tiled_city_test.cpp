@@ -395,9 +395,12 @@ TEST(TiledCity, RealBuildingsFromCityJson)
     spec.ground_edge_length_m = 4.0;
     spec.border_jitter_m = 0.0;
     spec.lot_size_m = 22.0;
+    spec.noise_ratio = 0.2;
     auto truth = write_tiled_city(spec, dir.path());
     ASSERT_TRUE(truth.ok()) << truth.status.detail;
     ASSERT_EQ(truth->buildings.size(), 10U);
+    // The terrain is not flat, yet the noise leaves the outer border in place: 2 x 2 tiles.
+    EXPECT_EQ(truth->tiles.size(), 4U);
     // Near the data's place in RD New ('s-Hertogenbosch), heights in NAP.
     EXPECT_NEAR(truth->srs_origin[0], 153293.0, 20.0);
     EXPECT_NEAR(truth->srs_origin[1], 414155.0, 20.0);

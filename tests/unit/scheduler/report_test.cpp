@@ -29,16 +29,17 @@ json sample_manifest()
 {
     json manifest;
     manifest["run_id"] = "3f2a";
-    manifest["crs"] = "EPSG:7415";
-    manifest["timing"] = {{"total_seconds", 12.5}};
+    manifest["crs"] = {{"input", "EPSG:7415"}, {"epsg", 7415}};
+    manifest["timing"] = {{"total_s", 12.5}, {"hash_s", 0.5}};
     manifest["buildings"] = json::array();
     manifest["buildings"].push_back({{"id", "b1"},
                                      {"status", "ok"},
+                                     {"error", nullptr},
                                      {"input", {{"vertices", 5000}, {"faces", 10000}}},
                                      {"lods",
                                       {lod("buildings/b1_lod0.obj", 1000, 2000, 0.05),
                                        lod("buildings/b1_lod1.obj", 20, 36, 0.2)}},
-                                     {"timing", {{"seconds", 1.25}}}});
+                                     {"timing", {{"total_s", 1.25}, {"load_s", 0.25}}}});
     manifest["buildings"].push_back({{"id", "b2 <main> & \"co\""},
                                      {"status", "ok"},
                                      {"input", {{"faces", 4000}}},
@@ -83,6 +84,11 @@ TEST(RunReport, TableListsEveryBuildingAndTheSummaryAddsUp)
     EXPECT_NE(html->find("218.8x"), std::string::npos);
     EXPECT_NE(html->find("<svg"), std::string::npos) << "histogram and error curves";
     EXPECT_NE(html->find("12.5"), std::string::npos) << "run wall time";
+    EXPECT_NE(html->find("data-v=\"1.25\""), std::string::npos) << "total_s, not total_s + load_s";
+    EXPECT_NE(html->find("<td>EPSG:7415</td>"), std::string::npos);
+    const std::size_t null_at = html->find("null");
+    EXPECT_EQ(null_at, std::string::npos)
+        << "a null error is no message: " << html->substr(std::min(null_at, html->size()), 80);
 }
 
 TEST(RunReport, IsSelfContainedAndEscapesText)

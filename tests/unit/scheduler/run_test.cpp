@@ -1,6 +1,8 @@
 // The city run over an in-test City: every building once in the manifest, failures isolated,
 // resume after a crash, byte-identical outputs for any thread count, merging of job manifests.
 
+#include "citylod/scheduler/run.h"
+
 #include <fstream>
 #include <set>
 
@@ -8,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "citylod/scheduler/manifest.h"
-#include "citylod/scheduler/run.h"
+
 #include "cli_runner.h"
 #include "json_schema.h"
 #include "test_city.h"

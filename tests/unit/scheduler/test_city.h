@@ -12,6 +12,7 @@
 #include "citylod/core/io.h"
 #include "citylod/synth/building.h"
 #include "citylod/tiler/city.h"
+
 #include "cli_runner.h"
 
 namespace citylod::testing
@@ -20,9 +21,9 @@ namespace citylod::testing
 enum class Sabotage
 {
     none,
-    load_error,   // load_building returns an error status
-    throws,       // load_building throws
-    nan_vertex,   // the mesh has a NaN point: the core refuses it
+    load_error,  // load_building returns an error status
+    throws,      // load_building throws
+    nan_vertex,  // the mesh has a NaN point: the core refuses it
 };
 
 struct TestBuilding

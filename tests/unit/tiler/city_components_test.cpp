@@ -108,7 +108,7 @@ TEST(CityComponents, BuildingsOnTwoThreeAndFourTilesComeOutWhole)
         const testing::SurfaceMeasure a = testing::measure(whole.meshes[i].mesh);
         const testing::SurfaceMeasure b = testing::measure(opened.meshes[i].mesh);
         EXPECT_NEAR(a.area, b.area, 1e-9 * a.area);
-        EXPECT_NEAR((a.centroid - b.centroid).norm(), 0.0, 1e-9);
+        EXPECT_NEAR((a.centroid - b.centroid).norm(), 0.0, 1e-7);  // CRS coordinates ~1e5
         for (int k = 0; k < 6; ++k)
         {
             EXPECT_NEAR(whole.city->buildings()[i].bbox[static_cast<std::size_t>(k)],
@@ -146,7 +146,7 @@ TEST(CityComponents, MovingTheTileGridChangesNothing)
             const testing::SurfaceMeasure a = testing::measure(runs[0].meshes[i].mesh);
             const testing::SurfaceMeasure b = testing::measure(runs[r].meshes[i].mesh);
             EXPECT_NEAR(a.area, b.area, 1e-9 * a.area) << "building " << i << " run " << r;
-            EXPECT_NEAR((a.centroid - b.centroid).norm(), 0.0, 1e-9);
+            EXPECT_NEAR((a.centroid - b.centroid).norm(), 0.0, 1e-7);  // CRS coordinates ~1e5
             EXPECT_EQ(testing::component_count(runs[r].meshes[i].mesh), 1);
         }
     }
@@ -185,9 +185,25 @@ TEST(CityComponents, GroundSplitSeparatesBuildingsJoinedByTheTerrain)
 {
     testing::ScratchDir dir;
     TriList city = straddling_city();
-    // Ground on the same lattice as the walls (0.5 m), so walls meet it edge to edge: the whole
-    // city is one surface until the ground is split off.
-    testing::add_grid(city, Vec3d(-4, -4, 0), Vec3d(76, 0, 0), Vec3d(0, 56, 0), 152, 112);
+    // Ground on the same lattice as the walls (0.5 m) with holes under the buildings, so walls
+    // meet it edge to edge: the whole city is one surface until the ground is split off.
+    const std::vector<std::array<double, 4>> holes{{3, 23, 9, 29}, {14, 3, 26, 11}, {35, 3, 67, 11}, {13, 33, 27, 47}};
+    double ground = 0.0;
+    for (int j = 0; j < 112; ++j)
+    {
+        for (int i = 0; i < 152; ++i)
+        {
+            const double x = -4 + 0.5 * i;
+            const double y = -4 + 0.5 * j;
+            const bool under = std::any_of(holes.begin(), holes.end(), [&](const auto& h)
+                                           { return x >= h[0] && x < h[2] && y >= h[1] && y < h[3]; });
+            if (!under)
+            {
+                testing::add_grid(city, Vec3d(x, y, 0), Vec3d(0.5, 0, 0), Vec3d(0, 0.5, 0), 1, 1);
+                ground += 0.25;
+            }
+        }
+    }
     (void)testing::write_tiles(city, dir.path(), {});
     testing::write_metadata(dir.path(), "EPSG:7415", &kOrigin);
 
@@ -217,7 +233,7 @@ TEST(CityComponents, GroundSplitSeparatesBuildingsJoinedByTheTerrain)
     }
     const double truth = testing::soup_area(city);
     EXPECT_NEAR(buildings + remainder, truth, 1e-9 * truth);
-    EXPECT_NEAR(remainder, 76.0 * 56.0, 1e-6);
+    EXPECT_NEAR(remainder, ground, 1e-6);
 }
 
 TEST(CityComponents, PerTileJobsListEachBuildingExactlyOnce)

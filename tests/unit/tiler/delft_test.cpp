@@ -81,10 +81,10 @@ DelftCity load_delft()
                               v[2].get<double>() * scale[2].get<double>() + translate[2].get<double>() - kOrigin[2]);
     }
     // The footprints' extent (BGT, see SOURCES.md) with a margin: terrain farther away only costs.
-    const double x0 = 84825.872 - kOrigin[0] - 15.0;
-    const double x1 = 85056.513 - kOrigin[0] + 15.0;
-    const double y0 = 447456.724 - kOrigin[1] - 15.0;
-    const double y1 = 447624.074 - kOrigin[1] + 15.0;
+    const double x0 = 84825.872 - kOrigin[0] - 5.0;
+    const double x1 = 85056.513 - kOrigin[0] + 5.0;
+    const double y0 = 447456.724 - kOrigin[1] - 5.0;
+    const double y1 = 447624.074 - kOrigin[1] + 5.0;
     DelftCity city;
     TriList exact;
     for (const auto& [id, object] : doc["CityObjects"].items())
@@ -131,7 +131,7 @@ DelftCity load_delft()
     TriList dense;
     for (const Tri& t : exact)
     {
-        densify(t, 2.0, dense);
+        densify(t, 3.0, dense);
     }
     for (const Tri& t : dense)
     {
@@ -205,9 +205,9 @@ TEST(Delft, EveryRealFootprintGetsExactlyItsBuilding)
             }
             const Vec3d n = OpenMesh::cross(p[1] - p[0], p[2] - p[0]);
             const double z = (p[0][2] + p[1][2] + p[2][2]) / 3.0;
-            if (n[2] > 0.9 * n.norm() && std::abs(z - roof_z) < 0.15)
+            if (std::abs(n[2]) > 0.9 * n.norm() && std::abs(z - roof_z) < 0.15)
             {
-                roof += 0.5 * n[2];
+                roof += 0.5 * std::abs(n[2]);  // the reader may have turned a face over
             }
         }
         const double area = footprint_area.at(ref.id);

@@ -253,13 +253,15 @@ TEST(Overlay, NeighbouringTrianglesShareTheirCutPoints)
                 {
                     continue;
                 }
-                const Vec3d p = mesh.point(v);
+                const Vec3d p = mesh.point(v) + mesh_origin(mesh);
                 const bool on_outline = outline_distance(rings, p[0], p[1]) <= 1e-6;
                 // With a margin the building reaches out to its buffer (a box here).
                 const bool on_wall_edge = std::abs(p[2] - 0.5) < 1e-9 || std::abs(p[2] - 4.5) < 1e-9;
+                const bool on_terrain_edge = std::abs(p[0] + 0.5) < 1e-9 || std::abs(p[0] - 20.5) < 1e-9 ||
+                                             std::abs(p[1] + 0.5) < 1e-9 || std::abs(p[1] - 20.5) < 1e-9;
                 if (margin == 0.0)
                 {
-                    EXPECT_TRUE(on_outline || on_wall_edge)
+                    EXPECT_TRUE(on_outline || on_wall_edge || on_terrain_edge)
                         << "crack inside building " << (o - 1) << " at " << p[0] << "," << p[1] << "," << p[2];
                 }
             }

@@ -37,6 +37,14 @@ struct ParsedCrs
 //! WKT2 (2019) of a spatial reference on one line, empty when GDAL cannot write it.
 [[nodiscard]] std::string to_wkt(const OGRSpatialReference& srs);
 
+//! The horizontal part of a CRS (a compound CRS without its vertical datum), re-read from its
+//! EPSG code when it has one, so PROJ finds the registered datum transformations for it (a CRS
+//! without its identifier may get another, metres-off, transformation). Traditional axis order.
+[[nodiscard]] OGRSpatialReference horizontal_crs(const OGRSpatialReference& srs);
+
+//! WGS84 longitude / latitude (EPSG:4326, traditional axis order).
+[[nodiscard]] OGRSpatialReference wgs84_crs();
+
 //! Trims blanks at both ends.
 [[nodiscard]] std::string trim(const std::string& text);
 

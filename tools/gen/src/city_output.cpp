@@ -190,8 +190,12 @@ Status write_footprints(const std::vector<CityBuildingTruth>& buildings,
         {
             multi = multi || b.footprint.size() > 1;
         }
-        OGRLayer* layer = dataset->CreateLayer("footprints", &target,
-                                               multi ? wkbMultiPolygon : wkbPolygon, nullptr);
+        // GeoPackage names its feature id column "fid" by default, which real attribute sets
+        // (3DBAG) also use: the id column gets a name of its own.
+        const char* options[] = {"FID=gpkg_fid", nullptr};
+        OGRLayer* layer =
+            dataset->CreateLayer("footprints", &target, multi ? wkbMultiPolygon : wkbPolygon,
+                                 driver_name == "GPKG" ? const_cast<char**>(options) : nullptr);
         std::vector<std::string> fields{"id"};
         for (const auto& b : buildings)
         {

@@ -440,6 +440,21 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
     Mesh noisy = dense.mesh;
     const double sigma = spec.noise_ratio * dense.mean_edge_length_m;
     synth::add_normal_noise(noisy, sigma, spec.seed * 2 + 2);
+    // The city's outer border stays where it is: a terrain vertex on it keeps its border coordinate
+    // (its normal need not be vertical), so no face leaves the extent.
+    for (auto v : noisy.vertices())
+    {
+        const Vec3d& clean = dense.mesh.point(v);
+        Vec3d p = noisy.point(v);
+        for (std::size_t k = 0; k < 2; ++k)
+        {
+            if (clean[k] == extent[k] || clean[k] == extent[k + 2])
+            {
+                p[k] = clean[k];
+            }
+        }
+        noisy.set_point(v, p);
+    }
 
     Soup soup;
     soup.points.reserve(noisy.n_vertices());

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "citylod/core/metrics.h"
 #include "citylod/core/simplify.h"
 
 namespace citylod::config
@@ -34,8 +35,8 @@ enum class OutputFormat
 
 struct InputConfig
 {
-    //! A mesh file or the folder of a tiled export; relative paths are relative to the folder of the
-    //! config file (RunConfig::base_dir).
+    //! A mesh file or the folder of a tiled export; relative paths are relative to the folder of
+    //! the config file (RunConfig::base_dir).
     std::filesystem::path path;
 };
 
@@ -84,7 +85,7 @@ struct LimitsConfig
 //! disjoint selections merge into the manifest of the whole city.
 struct SelectConfig
 {
-    std::vector<std::string> tiles;              //!< tile names; empty = every tile
+    std::vector<std::string> tiles;             //!< tile names; empty = every tile
     std::optional<std::array<double, 4>> bbox;  //!< minx, miny, maxx, maxy in the run CRS
 };
 
@@ -94,6 +95,10 @@ struct RunConfig
     GeoreferenceConfig georeference;
     SplitConfig split;
     SimplifyParams simplify;  //!< the paper's defaults
+    //! How each LOD's error against the input is measured (the manifest's lods[].error). Chosen by
+    //! us: 2,000 samples at least (the core's default, 200,000, is for evaluations), so measuring
+    //! costs about what simplifying does; a building of more faces gets one sample per face.
+    ErrorParams metrics{.samples = 0, .min_samples = 2'000, .seed = 1};
     //! The LOD chain taken in one collapse pass; numbered from finest (lod0) to coarsest.
     std::vector<LodTarget> lods{{LodTarget::Kind::ratio, 0.1}, {LodTarget::Kind::automatic, 0.0}};
     OutputConfig output;

@@ -53,7 +53,7 @@ struct RunSummary
     std::size_t buildings = 0;  //!< in this job
     std::size_t ok = 0;
     std::size_t failed = 0;
-    std::size_t resumed = 0;  //!< taken from the journal, not recomputed
+    std::size_t resumed = 0;    //!< taken from the journal, not recomputed
     std::size_t fallbacks = 0;  //!< simplified with the plain Garland-Heckbert fallback
     std::size_t tiles = 0;      //!< reassembled tiles
     std::size_t faces_in = 0;   //!< input faces of the buildings computed in this run

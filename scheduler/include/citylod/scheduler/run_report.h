@@ -3,11 +3,11 @@
 //! The visual run report: one self-contained HTML file (inline CSS, SVG and a few lines of script
 //! for sorting; no external asset, opens offline from disk) built from the run's manifest.json.
 //!
-//! Manifest keys read (issue "Scheduler", docs/outputs.md): `buildings[]` with `id`, `status`,
-//! `error` (text, failed buildings), `lods[]` {`file`, `vertices`, `faces`, `error` {`mean`, `rms`,
-//! `hausdorff`}}, optional `input` {`vertices`, `faces`}, `timing` {`seconds` or any numbers},
-//! `bbox_wgs84`; top level: optional `run_id`, `tool_version`, `crs`, `timing`. Missing optional
-//! keys are shown as a dash, never invented.
+//! Manifest keys read (docs/manifest.schema.json): `buildings[]` with `id`, `status`, `error`
+//! (text, failed buildings), `lods[]` {`file`, `vertices`, `faces`, `error` {`mean`, `rms`,
+//! `hausdorff`}}, optional `input` {`faces`}, `timing` {`total_s`, else the sum of its numbers};
+//! top level: optional `run_id`, `tool_version`, `crs` (text, or an object with `input` or
+//! `epsg`), `timing` {`total_s`}. Missing values are shown as a dash, never invented.
 
 #include <filesystem>
 #include <string>
