@@ -1,13 +1,23 @@
-// Collapse-stage throughput: collapses per second on a dense synthetic building, segmented once.
+// Collapse-stage throughput: collapses per second on synthetic blocks of buildings, segmented once,
+// collapsed to the automatic target (2 x planes) on one thread.
 //
-//   bench_collapse [--benchmark_filter=...]   (counters: collapses_per_s, faces)
+//   bench_collapse [--benchmark_filter=...]
+//
+// BM_Collapse/<edge mm>: the clean block (258k faces at 200 mm, 1.0M at 100 mm), so the figure is
+// the engine's, not the filter's. BM_CollapseFiltered/<edge mm>: the block with noise of 20% of
+// the edge length, filtered first as `citylod simplify` does (the realistic case: costs are no
+// longer ~0 inside the planes). Counters: collapses_per_s, faces, evaluations and heap pops per
+// collapse.
 
 #include <map>
+#include <utility>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
 #include "citylod/core/collapse.h"
+#include "citylod/core/filter.h"
 #include "citylod/core/segment.h"
 #include "citylod/synth/building.h"
 
@@ -22,31 +32,43 @@ struct Prepared
     Structure structure;
 };
 
-const Prepared& prepared(double edge_m)
+const Prepared& prepared(double edge_m, bool noisy)
 {
-    static std::map<double, Prepared> cache;
-    auto it = cache.find(edge_m);
+    static std::map<std::pair<double, bool>, Prepared> cache;
+    auto it = cache.find({edge_m, noisy});
     if (it == cache.end())
     {
         Prepared p;
-        // The clean block: the bench measures the collapse, not how well noise was filtered away.
-        p.mesh = synth::make_building(
-                     {.shape = synth::Shape::block, .edge_length_m = edge_m, .noise_ratio = 0.0})
-                     .clean;
-        p.mesh.update_face_normals();
-        auto structure = segment(p.mesh, {});
+        const auto building = synth::make_building({.shape = synth::Shape::block,
+                                                    .edge_length_m = edge_m,
+                                                    .noise_ratio = noisy ? 0.2 : 0.0});
+        std::vector<Vec3d> normals;
+        if (noisy)
+        {
+            p.mesh = building.noisy;
+            auto filtered = filter(p.mesh, {});
+            normals = std::move(filtered->face_normals);
+        }
+        else
+        {
+            p.mesh = building.clean;
+            p.mesh.update_face_normals();
+        }
+        auto structure = segment(p.mesh, normals, {});
         p.structure = std::move(*structure);
-        it = cache.emplace(edge_m, std::move(p)).first;
+        it = cache.emplace(std::make_pair(edge_m, noisy), std::move(p)).first;
     }
     return it->second;
 }
 
-void BM_Collapse(benchmark::State& state)
+void run_collapse(benchmark::State& state, bool noisy)
 {
     const double edge_m = static_cast<double>(state.range(0)) / 1000.0;
-    const Prepared& input = prepared(edge_m);
+    const Prepared& input = prepared(edge_m, noisy);
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 1);
     std::size_t collapses = 0;
+    std::size_t evaluations = 0;
+    std::size_t pops = 0;
     double seconds = 0.0;
     for (auto _ : state)
     {
@@ -55,13 +77,30 @@ void BM_Collapse(benchmark::State& state)
         state.ResumeTiming();
         const auto report = collapse(mesh, input.structure, {});
         collapses += report->collapses;
+        evaluations += report->evaluations;
+        pops += report->heap_pops;
         seconds += report->seconds;
     }
+    const auto per_collapse = [&](std::size_t count)
+    { return static_cast<double>(count) / static_cast<double>(collapses); };
     state.counters["faces"] = static_cast<double>(input.mesh.n_faces());
     state.counters["collapses_per_s"] = static_cast<double>(collapses) / seconds;
+    state.counters["evals_per_collapse"] = per_collapse(evaluations);
+    state.counters["pops_per_collapse"] = per_collapse(pops);
+}
+
+void BM_Collapse(benchmark::State& state)
+{
+    run_collapse(state, false);
+}
+
+void BM_CollapseFiltered(benchmark::State& state)
+{
+    run_collapse(state, true);
 }
 
 }  // namespace
 
-BENCHMARK(BM_Collapse)->Arg(200)->Arg(60)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Collapse)->Arg(200)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_CollapseFiltered)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK_MAIN();

@@ -18,11 +18,10 @@ using namespace citylod;
 
 const Mesh& dense()
 {
-    static const Mesh mesh = synth::make_building({.shape = synth::Shape::gable,
-                                                   .edge_length_m = 0.043,
-                                                   .noise_ratio = 0.2,
-                                                   .seed = 1})
-                                 .noisy;
+    static const Mesh mesh =
+        synth::make_building(
+            {.shape = synth::Shape::gable, .edge_length_m = 0.043, .noise_ratio = 0.2, .seed = 1})
+            .noisy;
     return mesh;
 }
 

@@ -24,3 +24,11 @@ foreach(format obj ply off stl)
     target_compile_definitions(fuzz_${format} PRIVATE CITYLOD_FUZZ_FORMAT=${format})
 endforeach()
 citylod_add_fuzzer(fuzz_pipeline fuzz_pipeline.cpp citylod::core TBB::tbb)
+
+# The config parser and the tiler's georeference sidecars, when those modules are built.
+if(TARGET citylod_config)
+    citylod_add_fuzzer(fuzz_config fuzz_config.cpp citylod::config)
+endif()
+if(TARGET citylod_tiler)
+    citylod_add_fuzzer(fuzz_metadata_xml fuzz_metadata_xml.cpp citylod::tiler)
+endif()

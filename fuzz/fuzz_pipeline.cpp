@@ -13,7 +13,7 @@
 #include "citylod/core/simplify.h"
 
 #include "fuzz_pipeline_case.h"
-#include "mesh_invariants.h"
+#include "invariants.h"
 
 extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/)
 {

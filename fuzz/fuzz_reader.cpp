@@ -7,7 +7,7 @@
 
 #include "citylod/core/io.h"
 
-#include "mesh_invariants.h"
+#include "invariants.h"
 
 #ifndef CITYLOD_FUZZ_FORMAT
 #error "define CITYLOD_FUZZ_FORMAT to obj, ply, off or stl"

@@ -16,7 +16,10 @@ ls -l "$out"
 
 echo
 city_out="$out/city"
-if [ -d data/sample/city ]; then
+if [ -f data/sample/city/footprints.gpkg ]; then
+    "$citylod" run --input data/sample/city --footprints data/sample/city/footprints.gpkg \
+        --out "$city_out" --progress log
+elif [ -d data/sample/city ]; then
     "$citylod" run --input data/sample/city --out "$city_out" --progress log
 else
     "$citylod" run --input "$sample" --split components --allow-local --lods 0.25,auto \

@@ -67,9 +67,17 @@ CollapseEngine::CollapseEngine(Mesh& mesh, const Structure& structure, const Col
     report_.target_vertices = target_vertices_;
 }
 
-bool CollapseEngine::reevaluate(EdgeHandle e, double& key)
+void CollapseEngine::mark_stale(EdgeHandle e)
 {
-    const auto ei = static_cast<std::size_t>(e.idx());
+    const auto ei = static_cast<std::uint32_t>(e.idx());
+    stale_[ei] = 1;
+    refused_[ei] = 0;
+    heap_.set(ei, key_bound(e));
+}
+
+bool CollapseEngine::refresh(EdgeHandle e)
+{
+    const auto ei = static_cast<std::uint32_t>(e.idx());
     stale_[ei] = 0;
     const Candidate candidate = evaluate(e);
     ++report_.evaluations;
@@ -84,46 +92,15 @@ bool CollapseEngine::reevaluate(EdgeHandle e, double& key)
         {
             ++report_.rejected.region;
         }
-        heap_.remove(static_cast<std::uint32_t>(ei));
         defer(e);
         return false;
     }
     placement_[ei] = candidate.position;
-    key = candidate.cost;
-    return true;
-}
-
-void CollapseEngine::push(EdgeHandle e)
-{
-    refused_[static_cast<std::size_t>(e.idx())] = 0;
-    double key = 0.0;
-    if (reevaluate(e, key))
-    {
-        heap_.set(static_cast<std::uint32_t>(e.idx()), key);
-    }
-}
-
-void CollapseEngine::mark_stale(EdgeHandle e)
-{
-    const auto ei = static_cast<std::uint32_t>(e.idx());
-    stale_[ei] = 1;
-    refused_[ei] = 0;
-    heap_.set(ei, key_bound(e));
-}
-
-bool CollapseEngine::refresh(EdgeHandle e)
-{
-    const auto ei = static_cast<std::uint32_t>(e.idx());
-    double key = 0.0;
-    if (!reevaluate(e, key))
-    {
-        return false;
-    }
-    if (heap_.empty() || heap_.precedes_top(key, ei))
+    if (heap_.empty() || heap_.precedes_top(candidate.cost, ei))
     {
         return true;
     }
-    heap_.set(ei, key);
+    heap_.set(ei, candidate.cost);
     return false;
 }
 
@@ -154,10 +131,14 @@ void CollapseEngine::apply(HalfedgeHandle h, const Vec3d& p, double error_m)
         mesh_.edge_handle(h),
         left_face ? mesh_.edge_handle(mesh_.prev_halfedge_handle(h)) : EdgeHandle(),
         right_face ? mesh_.edge_handle(mesh_.next_halfedge_handle(o)) : EdgeHandle()};
+    // What vl and vr keep around the face they lose: its neighbours across their two edges.
+    const FaceLoss left_loss = left_face ? face_loss(h) : FaceLoss{};
+    const FaceLoss right_loss = right_face ? face_loss(o) : FaceLoss{};
 
     const auto ti = static_cast<std::size_t>(to.idx());
     const auto fi = static_cast<std::size_t>(from.idx());
     quadrics_[ti] += quadrics_[fi];
+    weight_[ti] = quadrics_[ti].weight;
     locked_[ti] |= locked_[fi];
     collapse_(h);
     points_[ti] = p;
@@ -174,14 +155,42 @@ void CollapseEngine::apply(HalfedgeHandle h, const Vec3d& p, double error_m)
         }
     }
     vertex_region_[ti] = region_summary(to);
-    for (const VertexHandle v : {vl, vr})
+    if (vl.is_valid())
     {
-        if (v.is_valid())
-        {
-            vertex_region_[static_cast<std::size_t>(v.idx())] = region_summary(v);
-        }
+        update_region_summary(vl, left_loss);
+    }
+    if (vr.is_valid())
+    {
+        update_region_summary(vr, right_loss);
     }
     for_each_outgoing(mesh_, to, [&](HalfedgeHandle g) { mark_stale(mesh_.edge_handle(g)); });
+}
+
+CollapseEngine::FaceLoss CollapseEngine::face_loss(HalfedgeHandle h) const
+{
+    // h = (from -> to) in face (from, to, v): v keeps the faces across (to, v) and (v, from).
+    const HalfedgeHandle to_v = mesh_.next_halfedge_handle(h);
+    const HalfedgeHandle v_from = mesh_.next_halfedge_handle(to_v);
+    const auto region_across = [&](HalfedgeHandle g)
+    {
+        const FaceHandle f = mesh_.face_handle(mesh_.opposite_halfedge_handle(g));
+        return f.is_valid() ? face_region(f) : kNoRegion;
+    };
+    return FaceLoss{face_region(mesh_.face_handle(h)), region_across(to_v), region_across(v_from)};
+}
+
+void CollapseEngine::update_region_summary(VertexHandle v, const FaceLoss& loss)
+{
+    // Losing one face changes nothing when the vertex touched no region, when the face was not in
+    // the vertex's region, or when a face next to it still is; otherwise walk the faces.
+    int& summary = vertex_region_[static_cast<std::size_t>(v.idx())];
+    if (summary == kNoRegion ||
+        (summary >= 0 &&
+         (loss.lost != summary || loss.beside[0] == summary || loss.beside[1] == summary)))
+    {
+        return;
+    }
+    summary = region_summary(v);
 }
 
 bool CollapseEngine::reached(std::size_t target) const
@@ -293,7 +302,7 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
                 const EdgeHandle e(index);
                 if (!collapse_.deleted(e) && refused_[static_cast<std::size_t>(index)] != 0)
                 {
-                    push(e);
+                    mark_stale(e);
                 }
             }
             drain();
@@ -316,7 +325,7 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
         {
             if (!mesh_.status(e).deleted())
             {
-                push(e);
+                mark_stale(e);
             }
         }
         rounds();

@@ -31,66 +31,61 @@ double tie_break(double weight, double squared_length)
 
 void CollapseEngine::build_quadrics()
 {
-    quadrics_.assign(mesh_.n_vertices(), Quadric{});
-    std::vector<Quadric> face_quadric(mesh_.n_faces());
-    std::vector<double> face_area(mesh_.n_faces(), 0.0);
+    // One pass over the faces adds each face plane to its three corners and gathers what eq. (10)
+    // needs per vertex (whether all its faces lie in one region, and their area); no per-face
+    // quadric array, which for a city block is hundreds of megabytes of cold memory.
+    const std::size_t vertices = mesh_.n_vertices();
+    quadrics_.assign(vertices, Quadric{});
+    vertex_region_.assign(vertices, kNoRegion);
+    std::vector<int> single_region(vertices, -2);  // -2: no face yet, -1: several regions
+    std::vector<double> area(vertices, 0.0);
     for (auto f : mesh_.faces())
     {
         const HalfedgeHandle h0 = mesh_.halfedge_handle(f);
         const HalfedgeHandle h1 = mesh_.next_halfedge_handle(h0);
         const HalfedgeHandle h2 = mesh_.next_halfedge_handle(h1);
-        const V3 a = load(point(mesh_.to_vertex_handle(h0)));
-        const V3 b = load(point(mesh_.to_vertex_handle(h1)));
-        const V3 c = load(point(mesh_.to_vertex_handle(h2)));
-        V3 n = cross(b - a, c - a);
-        const double twice_area = std::sqrt(sqrnorm(n));
-        const auto fi = static_cast<std::size_t>(f.idx());
+        const VertexHandle corners[3] = {mesh_.to_vertex_handle(h0), mesh_.to_vertex_handle(h1),
+                                         mesh_.to_vertex_handle(h2)};
+        const V3 a = load(point(corners[0]));
+        const V3 b = load(point(corners[1]));
+        const V3 c = load(point(corners[2]));
+        V3 normal = cross(b - a, c - a);
+        const double twice_area = std::sqrt(sqrnorm(normal));
+        Quadric face_quadric;
+        double face_area = 0.0;
         if (twice_area > 0.0)
         {
-            n = V3{n.x / twice_area, n.y / twice_area, n.z / twice_area};
-            face_area[fi] = 0.5 * twice_area;
-            face_quadric[fi] = Quadric::from_plane(to_vec(n), -dot(n, a), face_area[fi]);
+            normal = V3{normal.x / twice_area, normal.y / twice_area, normal.z / twice_area};
+            face_area = 0.5 * twice_area;
+            face_quadric = Quadric::from_plane(to_vec(normal), -dot(normal, a), face_area);
+        }
+        const int r = face_region(f);
+        for (const VertexHandle v : corners)
+        {
+            const auto vi = static_cast<std::size_t>(v.idx());
+            quadrics_[vi] += face_quadric;
+            area[vi] += face_area;
+            single_region[vi] = (single_region[vi] == -2 || single_region[vi] == r) ? r : -1;
+            int& summary = vertex_region_[vi];
+            if (r >= 0 && summary != r)
+            {
+                summary = summary == kNoRegion ? r : kSeveralRegions;
+            }
         }
     }
-    vertex_region_.assign(mesh_.n_vertices(), kNoRegion);
-    for (auto v : mesh_.vertices())
+    // Eq. (10): one planar region around the vertex -> that region's plane, weighted by the area
+    // the face planes would have had; otherwise the Garland-Heckbert sum of face planes.
+    if (use_structure_)
     {
-        const auto vi = static_cast<std::size_t>(v.idx());
-        Quadric& q = quadrics_[vi];
-        // Eq. (10): one planar region around the vertex -> that region's plane, weighted by the
-        // area the face planes would have had; otherwise the Garland-Heckbert sum of face planes.
-        int single_region = -2;
-        double area = 0.0;
-        for_each_outgoing(mesh_, v,
-                          [&](HalfedgeHandle h)
-                          {
-                              const FaceHandle f = mesh_.face_handle(h);
-                              if (f.is_valid())
-                              {
-                                  const int r = face_region(f);
-                                  single_region =
-                                      (single_region == -2 || single_region == r) ? r : -1;
-                                  area += face_area[static_cast<std::size_t>(f.idx())];
-                              }
-                          });
-        if (use_structure_ && single_region >= 0)
+        for (std::size_t v = 0; v < vertices; ++v)
         {
-            const Plane& plane = structure_.regions[static_cast<std::size_t>(single_region)].plane;
-            q = Quadric::from_plane(plane.normal, plane.d, area);
+            if (single_region[v] >= 0)
+            {
+                const Plane& plane =
+                    structure_.regions[static_cast<std::size_t>(single_region[v])].plane;
+                quadrics_[v] = Quadric::from_plane(plane.normal, plane.d, area[v]);
+            }
         }
-        else
-        {
-            for_each_outgoing(mesh_, v,
-                              [&](HalfedgeHandle h)
-                              {
-                                  const FaceHandle f = mesh_.face_handle(h);
-                                  if (f.is_valid())
-                                  {
-                                      q += face_quadric[static_cast<std::size_t>(f.idx())];
-                                  }
-                              });
-        }
-        vertex_region_[vi] = region_summary(v);
     }
     // Border quadrics keep holes and tile borders in shape: a plane through each border edge,
     // orthogonal to its face, weighted like a face of that edge's length squared.
@@ -121,6 +116,11 @@ void CollapseEngine::build_quadrics()
             quadrics_[static_cast<std::size_t>(mesh_.from_vertex_handle(h).idx())] += border;
             quadrics_[static_cast<std::size_t>(mesh_.to_vertex_handle(h).idx())] += border;
         }
+    }
+    weight_.resize(vertices);
+    for (std::size_t v = 0; v < vertices; ++v)
+    {
+        weight_[v] = quadrics_[v].weight;
     }
 }
 
@@ -307,8 +307,9 @@ double CollapseEngine::key_bound(EdgeHandle e) const
     const HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
     const VertexHandle vi = mesh_.from_vertex_handle(h);
     const VertexHandle vj = mesh_.to_vertex_handle(h);
-    return tie_break(quadric(vi).weight + quadric(vj).weight,
-                     sqrnorm(load(point(vj)) - load(point(vi))));
+    return tie_break(
+        weight_[static_cast<std::size_t>(vi.idx())] + weight_[static_cast<std::size_t>(vj.idx())],
+        sqrnorm(load(point(vj)) - load(point(vi))));
 }
 
 }  // namespace citylod::detail

@@ -156,20 +156,17 @@ Result<SurfaceError> measure_surface_error(const Mesh& reference, const Mesh& re
         res.vertices.size(), [&](std::size_t i) { return res.vertices[i]; }, ref_tree);
     error.reference_samples_to_result = distance_stats(
         ref_samples,
-        [&](std::size_t i) { return detail::area_sample(ref, i, ref_samples, stream); },
-        res_tree);
+        [&](std::size_t i) { return detail::area_sample(ref, i, ref_samples, stream); }, res_tree);
     error.result_to_reference = distance_stats(
         res_samples,
-        [&](std::size_t i) { return detail::area_sample(res, i, res_samples, stream); },
-        ref_tree);
-    error.hausdorff = std::max({error.reference_to_result.max, error.result_to_reference.max,
-                                error.reference_samples_to_result.max,
-                                error.result_vertices_to_reference.max});
+        [&](std::size_t i) { return detail::area_sample(res, i, res_samples, stream); }, ref_tree);
+    error.hausdorff =
+        std::max({error.reference_to_result.max, error.result_to_reference.max,
+                  error.reference_samples_to_result.max, error.result_vertices_to_reference.max});
     error.mean_symmetric =
         0.5 * (error.reference_samples_to_result.mean + error.result_to_reference.mean);
     error.bbox_diagonal = bounding_box(reference).diagonal();
-    error.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    error.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return error;
 }
 

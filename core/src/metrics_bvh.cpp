@@ -6,14 +6,13 @@
 //   C. Ericson. Real-Time Collision Detection. Morgan Kaufmann, 2005, 5.1.5 (closest point on a
 //   triangle) and 6.3 (top-down construction).
 
-#include "detail/triangle_bvh.h"
-
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <numeric>
 
 #include "detail/closest_point.h"
+#include "detail/triangle_bvh.h"
 
 namespace citylod::detail
 {
@@ -270,8 +269,7 @@ TriangleBvh::TriangleBvh(const std::vector<std::array<Vec3d, 3>>& triangles)
                              [axis](const Item& a, const Item& b)
                              {
                                  return a.centroid[axis] < b.centroid[axis] ||
-                                        (a.centroid[axis] == b.centroid[axis] &&
-                                         a.index < b.index);
+                                        (a.centroid[axis] == b.centroid[axis] && a.index < b.index);
                              });
             left_centroids = centroid_bounds(items, task.begin, middle);
             right_centroids = centroid_bounds(items, middle, task.end);

@@ -126,8 +126,9 @@ Status validate(const PlaneFidelityParams& params)
         !finite_non_negative(params.offset_tolerance_ratio) ||
         !finite_non_negative(params.diagonal_m))
     {
-        return bad("offset_tolerance_m, offset_tolerance_ratio and diagonal_m must be finite and "
-                   ">= 0");
+        return bad(
+            "offset_tolerance_m, offset_tolerance_ratio and diagonal_m must be finite and "
+            ">= 0");
     }
     if (!(params.min_coverage > 0.0 && params.min_coverage <= 1.0))
     {
@@ -279,10 +280,9 @@ Result<PlaneFidelity> measure_plane_fidelity(std::span<const ReferencePlane> tru
             group_covered[g] > 0.0 ? group_deviation[g] / group_covered[g] : 0.0;
         fidelity.planes_present += match.present ? 1U : 0U;
     }
-    fidelity.share_present =
-        planes.empty() ? 1.0
-                       : static_cast<double>(fidelity.planes_present) /
-                             static_cast<double>(planes.size());
+    fidelity.share_present = planes.empty() ? 1.0
+                                            : static_cast<double>(fidelity.planes_present) /
+                                                  static_cast<double>(planes.size());
     fidelity.area_weighted_normal_deviation_deg =
         assigned_area > 0.0 ? deviation_sum / assigned_area : 0.0;
     return fidelity;

@@ -18,7 +18,7 @@ std::string clock_text(double seconds)
         return "--:--:--";
     }
     const auto total = static_cast<long long>(seconds + 0.5);
-    char text[16];
+    char text[48];
     std::snprintf(text, sizeof(text), "%lld:%02lld:%02lld", total / 3600, (total / 60) % 60,
                   total % 60);
     return text;

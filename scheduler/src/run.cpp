@@ -149,20 +149,23 @@ public:
 
     void scrub(OrderedJson& entry) const
     {
-        if (!entry.contains("error") || !entry["error"].is_string())
+        for (const char* key : {"error", "fallback"})
         {
-            return;
-        }
-        std::string text = entry["error"].get<std::string>();
-        for (const std::string& prefix : prefixes_)
-        {
-            for (std::size_t at = text.find(prefix); at != std::string::npos;
-                 at = text.find(prefix, at))
+            if (!entry.contains(key) || !entry[key].is_string())
             {
-                text.erase(at, prefix.size());
+                continue;
             }
+            std::string text = entry[key].get<std::string>();
+            for (const std::string& prefix : prefixes_)
+            {
+                for (std::size_t at = text.find(prefix); at != std::string::npos;
+                     at = text.find(prefix, at))
+                {
+                    text.erase(at, prefix.size());
+                }
+            }
+            entry[key] = text;
         }
-        entry["error"] = text;
     }
 
 private:
@@ -208,6 +211,22 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
         return status;
     }
     const std::filesystem::path out_dir = config.resolve(config.output.folder);
+    {
+        // A re-run would find the reassembled tiles (tiles/<Tile_...>/) as input tiles.
+        std::error_code ignored;
+        const auto input =
+            std::filesystem::weakly_canonical(config.resolve(config.input.path), ignored);
+        const auto output = std::filesystem::weakly_canonical(out_dir, ignored);
+        const auto [end, rest] =
+            std::mismatch(input.begin(), input.end(), output.begin(), output.end());
+        if (std::filesystem::is_directory(input, ignored) && end == input.end())
+        {
+            return Status::error(Errc::bad_params, out_dir.string() +
+                                                       ": the output folder must not be inside the "
+                                                       "input folder " +
+                                                       input.string());
+        }
+    }
     std::error_code created;
     std::filesystem::create_directories(out_dir, created);
     if (created || !std::filesystem::is_directory(out_dir))

@@ -15,10 +15,9 @@
 #include <memory>
 #include <numbers>
 #include <string>
-#include <vector>
-
 #include <sys/mount.h>
 #include <unistd.h>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -193,8 +192,8 @@ std::vector<CatalogueCase> catalogue()
     return {
         {"empty_ply", "empty.ply", [] { return std::string(); }, both(1, "file is empty"),
          both(1, "file is empty")},
-        {"blank_stl", "blank.stl", [] { return std::string(" \n\t\n"); },
-         both(1, "file is empty"), both(1, "file is empty")},
+        {"blank_stl", "blank.stl", [] { return std::string(" \n\t\n"); }, both(1, "file is empty"),
+         both(1, "file is empty")},
         {"truncated_binary_ply", "truncated.ply",
          []
          {
@@ -238,7 +237,9 @@ std::vector<CatalogueCase> catalogue()
          },
          both(1, "NaN or infinite"), both(1, "NaN or infinite")},
         {"coordinate_1e300", "far.obj",
-         [] { return obj_text({{0, 0, 0}, {1e300, 0, 0}, {0, 1, 0}}, {{1, 2, 3}}); },
+         [] {
+             return obj_text({{0, 0, 0}, {1e300, 0, 0}, {0, 1, 0}}, {{1, 2, 3}});
+         },
          both(1, "beyond 1e15"), both(1, "beyond 1e15")},
         {"index_out_of_range_off", "index.off",
          [] { return std::string("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"); },
@@ -260,18 +261,26 @@ std::vector<CatalogueCase> catalogue()
          },
          both(1, "out of range"), both(1, "out of range")},
         {"relative_index_before_first_obj", "relative.obj",
-         [] { return obj_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{-4, -2, -1}}); },
+         [] {
+             return obj_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{-4, -2, -1}});
+         },
          both(1, "before the first vertex"), both(1, "before the first vertex")},
         // Repeated corners are removed and counted: the cube of pentagons "a b b c d" is a cube.
         {"polygons_with_repeated_vertices", "repeated.obj",
          []
          {
-             return obj_text(kCube, {{1, 4, 4, 3, 2}, {5, 6, 7, 7, 8}, {1, 2, 2, 6, 5},
-                                     {2, 3, 7, 6, 6}, {3, 3, 4, 8, 7}, {4, 1, 5, 8, 4}});
+             return obj_text(kCube, {{1, 4, 4, 3, 2},
+                                     {5, 6, 7, 7, 8},
+                                     {1, 2, 2, 6, 5},
+                                     {2, 3, 7, 6, 6},
+                                     {3, 3, 4, 8, 7},
+                                     {4, 1, 5, 8, 4}});
          },
          kAccepted, kAccepted},
         {"only_repeated_vertices", "repeated_only.obj",
-         [] { return obj_text(kCube, {{1, 1, 1}, {2, 3, 2, 3}}); },
+         [] {
+             return obj_text(kCube, {{1, 1, 1}, {2, 3, 2, 3}});
+         },
          both(1, "no faces left after dropping 3 degenerate"),
          both(1, "no faces left after dropping 3 degenerate")},
         {"all_degenerate", "collinear.obj",
@@ -281,8 +290,10 @@ std::vector<CatalogueCase> catalogue()
          both(1, "no faces left after dropping 2 degenerate"),
          both(1, "no faces left after dropping 2 degenerate")},
         {"single_triangle", "triangle.obj",
-         [] { return obj_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{1, 2, 3}}); }, kAccepted,
-         kAccepted},
+         [] {
+             return obj_text({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{1, 2, 3}});
+         },
+         kAccepted, kAccepted},
         {"vertex_shared_by_1000_faces", "cone.obj", [] { return double_cone(1000); }, kAccepted,
          kAccepted},
         {"1000_fans_at_one_vertex", "fans.obj",
@@ -301,8 +312,8 @@ TEST_P(MeshInputCatalogue, ExpectedExitCodeAndOneLineErrorWithoutPartialOutput)
     TempDir dir;
     const auto input = dir / c.file;
     testing::write_text(input, c.make());
-    for (const auto& [command, expected] :
-         {std::pair{std::string("convert"), c.convert}, std::pair{std::string("simplify"), c.simplify}})
+    for (const auto& [command, expected] : {std::pair{std::string("convert"), c.convert},
+                                            std::pair{std::string("simplify"), c.simplify}})
     {
         const auto output = dir / "out.ply";
         const auto result =
@@ -475,6 +486,22 @@ TEST(UnwritableOutput, OutputPathIsAFolder)
     EXPECT_EQ(entries_of(dir.path()), (std::vector<std::string>{"grid.obj", "taken.ply"}));
 }
 
+// Disabled: simplify writes the mesh before the report, so an unwritable --report fails the command
+// (exit 1) with the mesh already in place, and with --lods a failure on a later LOD leaves the
+// earlier ones. Enable once the outputs of one command are written all or nothing.
+TEST(UnwritableOutput, DISABLED_UnwritableReportLeavesNoMeshBehind)
+{
+    TempDir dir;
+    const auto input = write_grid(dir);
+    testing::write_text(dir / "file.txt", "not a folder\n");
+    const auto report = dir / "file.txt" / "report.json";
+    const auto output = dir / "out.ply";
+    const auto result = run_command(
+        "-q simplify " + quoted(input) + " " + quoted(output) + " --report " + quoted(report), dir);
+    expect_clean_write_failure(result, report, "Not a directory");
+    EXPECT_FALSE(std::filesystem::exists(output));
+}
+
 TEST(UnwritableOutput, ReadOnlyFolder)
 {
     if (geteuid() == 0)
@@ -486,8 +513,8 @@ TEST(UnwritableOutput, ReadOnlyFolder)
     const auto input = write_grid(dir);
     const auto locked = dir / "locked";
     std::filesystem::create_directory(locked);
-    std::filesystem::permissions(locked, std::filesystem::perms::owner_read |
-                                             std::filesystem::perms::owner_exec);
+    std::filesystem::permissions(
+        locked, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
     const auto output = locked / "out.ply";
     const auto result = run_command("-q convert " + quoted(input) + " " + quoted(output), dir);
     std::filesystem::permissions(locked, std::filesystem::perms::owner_all);

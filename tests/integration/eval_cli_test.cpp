@@ -72,10 +72,10 @@ TEST(CliEval, JsonReportsBothDirectionsAndPlanes)
 {
     TempDir dir;
     const Files files = write_house(dir);
-    const auto result = run_command("eval " + quoted(files.clean) + " " + quoted(files.noisy) +
-                                        " --planes " + quoted(files.planes) +
-                                        " --json --samples 20000 --threads 2",
-                                    dir);
+    const auto result =
+        run_command("eval " + quoted(files.clean) + " " + quoted(files.noisy) + " --planes " +
+                        quoted(files.planes) + " --json --samples 20000 --threads 2",
+                    dir);
     ASSERT_EQ(result.exit_code, 0) << result.err;
     const auto json = nlohmann::json::parse(result.out);
     const double diagonal = json["bbox_diagonal_m"].get<double>();
@@ -100,9 +100,10 @@ TEST(CliEval, JsonReportsBothDirectionsAndPlanes)
     EXPECT_EQ(json["planes"]["per_plane"].size(), files.building.planes.size());
 
     // The truth against itself keeps every plane, at no distance.
-    const auto self = run_command("eval " + quoted(files.clean) + " " + quoted(files.clean) +
-                                      " --planes " + quoted(files.planes) + " --json --samples 5000",
-                                  dir);
+    const auto self =
+        run_command("eval " + quoted(files.clean) + " " + quoted(files.clean) + " --planes " +
+                        quoted(files.planes) + " --json --samples 5000",
+                    dir);
     ASSERT_EQ(self.exit_code, 0) << self.err;
     const auto same = nlohmann::json::parse(self.out);
     EXPECT_LT(same["hausdorff_m"].get<double>(), 1e-6);
@@ -130,9 +131,8 @@ TEST(CliEval, HumanTableNamesEveryFigure)
                                         " --planes " + quoted(files.planes) + " --samples 5000",
                                     dir);
     ASSERT_EQ(result.exit_code, 0) << result.err;
-    for (const char* label :
-         {"reference vertices -> result", "result samples -> reference", "hausdorff",
-          "mean error (symmetric)", "planes", "present", "mean %"})
+    for (const char* label : {"reference vertices -> result", "result samples -> reference",
+                              "hausdorff", "mean error (symmetric)", "planes", "present", "mean %"})
     {
         EXPECT_NE(result.out.find(label), std::string::npos) << label << "\n" << result.out;
     }
@@ -159,8 +159,8 @@ TEST(CliEval, BadInputIsOneLineNamingTheFile)
     for (const Case& c : cases)
     {
         testing::write_text(planes, c.planes_text);
-        const auto result = run_command("eval " + quoted(files.clean) + " " +
-                                            quoted(files.noisy) + " --planes " + quoted(planes),
+        const auto result = run_command("eval " + quoted(files.clean) + " " + quoted(files.noisy) +
+                                            " --planes " + quoted(planes),
                                         dir);
         EXPECT_EQ(result.exit_code, 1) << c.planes_text;
         EXPECT_EQ(testing::line_count(result.err), 1U) << result.err;
@@ -210,10 +210,11 @@ TEST(CliEval, SimplifyReportHoldsTheErrorOfEachLod)
     EXPECT_TRUE(report["timing"].contains("error_s"));
 
     // The report's figure is the one `citylod eval` gives for the same files.
-    const auto eval = run_command("eval " + quoted(files.noisy) + " " +
-                                      quoted(std::filesystem::path(report["outputs"][1]["file"].get<std::string>())) +
-                                      " --json",
-                                  dir);
+    const auto eval = run_command(
+        "eval " + quoted(files.noisy) + " " +
+            quoted(std::filesystem::path(report["outputs"][1]["file"].get<std::string>())) +
+            " --json",
+        dir);
     ASSERT_EQ(eval.exit_code, 0) << eval.err;
     const auto json = nlohmann::json::parse(eval.out);
     EXPECT_NEAR(json["reference_to_result"]["mean_m"].get<double>(),

@@ -24,7 +24,8 @@ std::string quoted(const std::filesystem::path& path)
 TEST(GenCli, ShapeWritesNoisyTruthAndPlanesLikeSegment)
 {
     TempDir dir;
-    const auto result = run_command("gen hip " + quoted(dir / "hip") + " --edge 0.6 --noise 0.2", dir);
+    const auto result =
+        run_command("gen hip " + quoted(dir / "hip") + " --edge 0.6 --noise 0.2", dir);
     ASSERT_EQ(result.exit_code, 0) << result.err;
     auto noisy = read_mesh(dir / "hip_noisy.obj");
     auto truth = read_mesh(dir / "hip_truth.obj");
@@ -65,7 +66,8 @@ TEST(GenCli, SameSeedSameBytes)
 TEST(GenCli, PaperTorusHas2686Vertices)
 {
     TempDir dir;
-    const auto result = run_command("gen paper_torus " + quoted(dir / "torus") + " --format ply", dir);
+    const auto result =
+        run_command("gen paper_torus " + quoted(dir / "torus") + " --format ply", dir);
     ASSERT_EQ(result.exit_code, 0) << result.err;
     auto noisy = read_mesh(dir / "torus_noisy.ply");
     ASSERT_TRUE(noisy.ok());
@@ -75,7 +77,8 @@ TEST(GenCli, PaperTorusHas2686Vertices)
 TEST(GenCli, CityJsonBuildingAndTiledCity)
 {
     TempDir dir;
-    const auto bag = std::filesystem::path(CITYLOD_SHARED_DATA_DIR) / "b_lod_models/3dbag/multi_lod.json";
+    const auto bag =
+        std::filesystem::path(CITYLOD_SHARED_DATA_DIR) / "b_lod_models/3dbag/multi_lod.json";
     if (std::filesystem::exists(bag))
     {
         const auto one = run_command("gen --from-cityjson " + quoted(bag) + " --building 2128302 " +
@@ -97,9 +100,9 @@ TEST(GenCli, CityJsonBuildingAndTiledCity)
                                       "--buildings 6 --footprint-crs EPSG:4326 --coarse-lod",
                                   dir);
     ASSERT_EQ(city.exit_code, 0) << city.err;
-    for (const char* file : {"metadata.xml", "footprints.geojson", "footprints.gpkg", "truth.json",
-                             "Tile_+000_+000/Tile_+000_+000.obj",
-                             "Tile_+001_+001/Tile_+001_+001_L16.obj"})
+    for (const char* file :
+         {"metadata.xml", "footprints.geojson", "footprints.gpkg", "truth.json",
+          "Tile_+000_+000/Tile_+000_+000.obj", "Tile_+001_+001/Tile_+001_+001_L16.obj"})
     {
         EXPECT_TRUE(std::filesystem::exists(dir / "city" / file)) << file;
     }
@@ -118,8 +121,8 @@ TEST(GenCli, BadArgumentsGiveOneLineAndNoOutput)
     const auto tiles = run_command("gen --city " + quoted(dir / "c") + " --tiles 3by2", dir);
     EXPECT_EQ(tiles.exit_code, 2);
     EXPECT_NE(tiles.err.find("--tiles"), std::string::npos);
-    const auto missing =
-        run_command("gen --from-cityjson " + quoted(dir / "none.json") + " " + quoted(dir / "x"), dir);
+    const auto missing = run_command(
+        "gen --from-cityjson " + quoted(dir / "none.json") + " " + quoted(dir / "x"), dir);
     EXPECT_EQ(missing.exit_code, 1);
     EXPECT_NE(missing.err.find("none.json"), std::string::npos);
     EXPECT_EQ(testing::line_count(missing.err), 1U);

@@ -3,6 +3,7 @@
 
 #include <csignal>
 #include <fstream>
+#include <set>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include "citylod/synth/building.h"
 
 #include "cli_runner.h"
+#include "json_schema.h"
 
 namespace citylod
 {
@@ -206,6 +208,50 @@ TEST(RunCli, PrintDefaultsIsACompleteConfigThatParses)
     const json effective = json::parse(checked.out);
     EXPECT_EQ(effective["threads"], 3);
     EXPECT_EQ(effective["simplify"]["filter"]["iterations"], 15);
+}
+
+// The bundled sample city: a georeferenced tiled export cut by its footprints.
+TEST(RunCli, SampleCityByFootprintsIsGeoreferencedAndMatchesTheSchema)
+{
+    const std::filesystem::path city =
+        std::filesystem::path(CITYLOD_SOURCE_DIR) / "data/sample/city";
+    if (!std::filesystem::exists(city / "footprints.gpkg"))
+    {
+        GTEST_SKIP() << "no sample city in data/sample/city";
+    }
+    TempDir dir;
+    const auto result = run_command("run --input " + quoted(city) + " --footprints " +
+                                        quoted(city / "footprints.gpkg") + " --out " +
+                                        quoted(dir / "out") + " --threads 2 --progress none",
+                                    dir);
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    const json manifest = read_json(dir / "out/manifest.json");
+    EXPECT_GT(manifest["crs"]["epsg"].get<int>(), 0);
+    EXPECT_FALSE(manifest["crs"]["wkt"].get<std::string>().empty());
+    ASSERT_GT(manifest["buildings"].size(), 1U);
+    std::set<std::string> tiles;
+    for (const auto& tile : manifest["inputs"]["tiles"])
+    {
+        tiles.insert(tile["name"].get<std::string>());
+    }
+    for (const auto& building : manifest["buildings"])
+    {
+        EXPECT_EQ(building["status"], "ok") << building.dump();
+        EXPECT_EQ(tiles.count(building["owner_tile"].get<std::string>()), 1U);
+        const auto box = building["bbox_wgs84"].get<std::vector<double>>();
+        ASSERT_EQ(box.size(), 6U);
+        EXPECT_LT(box[0], box[3]);
+        EXPECT_LT(box[1], box[4]);
+        EXPECT_TRUE(box[0] > -180.0 && box[3] < 180.0 && box[1] > -90.0 && box[4] < 90.0);
+    }
+    EXPECT_EQ(manifest["tiles"].size(), tiles.size());
+    const auto check = testing::validate_with_json_schema(
+        std::filesystem::path(CITYLOD_SOURCE_DIR) / "docs/manifest.schema.json",
+        {dir / "out/manifest.json"});
+    if (check.available)
+    {
+        EXPECT_TRUE(check.valid) << check.output;
+    }
 }
 
 // A run killed with SIGKILL part-way resumes from its journal into the same final outputs.

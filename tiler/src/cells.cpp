@@ -34,10 +34,10 @@ void bucket(const Boxes& boxes, std::size_t count, double x0, double y0, double 
         for (std::size_t k = 0; k < count; ++k)
         {
             const std::array<double, 4> box = boxes(k);
-            const int i0 = index(box[0] - kOnLine_m, x0, nx);
-            const int i1 = index(box[2] + kOnLine_m, x0, nx);
-            const int j0 = index(box[1] - kOnLine_m, y0, ny);
-            const int j1 = index(box[3] + kOnLine_m, y0, ny);
+            const int i0 = index(box[0] - kOnOutline_m, x0, nx);
+            const int i1 = index(box[2] + kOnOutline_m, x0, nx);
+            const int j0 = index(box[1] - kOnOutline_m, y0, ny);
+            const int j1 = index(box[3] + kOnOutline_m, y0, ny);
             for (int j = j0; j <= j1; ++j)
             {
                 for (int i = i0; i <= i1; ++i)
@@ -189,8 +189,8 @@ void CellIndex::segments_near(double minx, double miny, double maxx, double maxy
 void CellIndex::cells_near(double x, double y, std::vector<std::uint32_t>& out) const
 {
     out.clear();
-    if (nx_ == 0 || x < x0_ - kOnLine_m || y < y0_ - kOnLine_m ||
-        x > x0_ + size_ * nx_ + kOnLine_m || y > y0_ + size_ * ny_ + kOnLine_m)
+    if (nx_ == 0 || x < x0_ - kOnOutline_m || y < y0_ - kOnOutline_m ||
+        x > x0_ + size_ * nx_ + kOnOutline_m || y > y0_ + size_ * ny_ + kOnOutline_m)
     {
         return;
     }
@@ -200,8 +200,8 @@ void CellIndex::cells_near(double x, double y, std::vector<std::uint32_t>& out) 
     for (std::uint32_t k = cell_offsets_[c]; k < cell_offsets_[c + 1]; ++k)
     {
         const Cell& cell = cells_[cell_items_[k]];
-        if (x >= cell.bbox[0] - kOnLine_m && x <= cell.bbox[2] + kOnLine_m &&
-            y >= cell.bbox[1] - kOnLine_m && y <= cell.bbox[3] + kOnLine_m)
+        if (x >= cell.bbox[0] - kOnOutline_m && x <= cell.bbox[2] + kOnOutline_m &&
+            y >= cell.bbox[1] - kOnOutline_m && y <= cell.bbox[3] + kOnOutline_m)
         {
             out.push_back(cell_items_[k]);
         }
@@ -209,9 +209,10 @@ void CellIndex::cells_near(double x, double y, std::vector<std::uint32_t>& out) 
     std::sort(out.begin(), out.end());
 }
 
-CellIndex::Where CellIndex::locate(const Cell& cell, double x, double y) const
+bool CellIndex::locate(const Cell& cell, double x, double y, double& distance) const
 {
     bool inside = false;
+    distance = std::numeric_limits<double>::infinity();
     for (const Ring& ring : cell.rings)
     {
         const std::size_t n = ring.points.size();
@@ -219,10 +220,7 @@ CellIndex::Where CellIndex::locate(const Cell& cell, double x, double y) const
         {
             const Point2& p = ring.points[k];
             const Point2& q = ring.points[prev];
-            if (point_segment_distance(Segment{p, q, 0}, x, y) <= kOnLine_m)
-            {
-                return Where::boundary;
-            }
+            distance = std::min(distance, point_segment_distance(Segment{p, q, 0}, x, y));
             if ((p[1] > y) != (q[1] > y))
             {
                 const double cross_x = p[0] + (y - p[1]) * (q[0] - p[0]) / (q[1] - p[1]);
@@ -233,7 +231,7 @@ CellIndex::Where CellIndex::locate(const Cell& cell, double x, double y) const
             }
         }
     }
-    return inside ? Where::inside : Where::outside;
+    return inside;
 }
 
 std::int32_t CellIndex::owner(double x, double y) const
@@ -250,12 +248,12 @@ std::int32_t CellIndex::owner(double x, double y) const
             {
                 continue;
             }
-            const Where where = locate(cell, x, y);
-            if (where == Where::inside)
+            double distance = 0.0;
+            if (locate(cell, x, y, distance) && distance > kOnLine_m)
             {
                 return cell.building;
             }
-            if (where == Where::boundary && on_outline < 0)
+            if (distance <= kOnLine_m && on_outline < 0)
             {
                 on_outline = cell.building;
             }
@@ -263,6 +261,49 @@ std::int32_t CellIndex::owner(double x, double y) const
         if (on_outline >= 0)
         {
             return on_outline;
+        }
+    }
+    return -1;
+}
+
+std::int32_t CellIndex::facade_owner(std::span<const Vec3d> polygon) const
+{
+    double x = 0.0;
+    double y = 0.0;
+    for (const auto& p : polygon)
+    {
+        x += p[0];
+        y += p[1];
+    }
+    x /= static_cast<double>(polygon.size());
+    y /= static_cast<double>(polygon.size());
+    const std::int32_t by_point = owner(x, y);
+    if (by_point >= 0)
+    {
+        return by_point;
+    }
+    thread_local std::vector<std::uint32_t> near;
+    cells_near(x, y, near);
+    for (std::int32_t priority = 0; priority < 2; ++priority)
+    {
+        for (std::uint32_t c : near)
+        {
+            const Cell& cell = cells_[c];
+            if (cell.priority != priority)
+            {
+                continue;
+            }
+            bool close = true;
+            for (const auto& p : polygon)
+            {
+                double distance = 0.0;
+                (void)locate(cell, p[0], p[1], distance);
+                close = close && distance <= kOnOutline_m;
+            }
+            if (close)
+            {
+                return cell.building;
+            }
         }
     }
     return -1;

@@ -187,9 +187,12 @@ Status CityImpl::index_components()
         Aggregate& group = groups[order[k]];
         std::sort(group.parts.begin(), group.parts.end());
         BuildingEntry entry;
-        char id[32];
-        std::snprintf(id, sizeof(id), "c%0*zu", width, k);
-        entry.ref.id = id;
+        std::string digits = std::to_string(k);
+        if (digits.size() < static_cast<std::size_t>(width))
+        {
+            digits.insert(0, static_cast<std::size_t>(width) - digits.size(), '0');
+        }
+        entry.ref.id = "c" + digits;
         entry.box = group.box;
         entry.parts = group.parts;
         for (const auto& [t, c] : group.parts)

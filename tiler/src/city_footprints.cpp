@@ -40,7 +40,7 @@ std::array<double, 4> claim_bbox(const Footprint& footprint)
 bool triangle_overlaps(const Vec3d& a, const Vec3d& b, const Vec3d& c,
                        const std::array<double, 4>& box)
 {
-    const double margin = 2.0 * kOnLine_m;
+    const double margin = kOnOutline_m + 2.0 * kOnLine_m;
     return std::max({a[0], b[0], c[0]}) >= box[0] - margin &&
            std::min({a[0], b[0], c[0]}) <= box[2] + margin &&
            std::max({a[1], b[1], c[1]}) >= box[1] - margin &&
@@ -68,7 +68,6 @@ Status CityImpl::index_footprints()
     std::vector<double> zmax(footprints.size(), -std::numeric_limits<double>::infinity());
     std::vector<std::vector<std::uint32_t>> contributing(footprints.size());
     std::vector<Piece> pieces;
-    std::vector<std::uint32_t> near;
     for (std::size_t t = 0; t < tiles_.size(); ++t)
     {
         Result<std::shared_ptr<const TileData>> data = tile(t);
@@ -97,19 +96,9 @@ Status CityImpl::index_footprints()
         };
         for (const Triangle& tri : soup.triangles)
         {
-            const Vec3d& a = soup.points[tri[0]];
-            const Vec3d& b = soup.points[tri[1]];
-            const Vec3d& c = soup.points[tri[2]];
-            cells_.segments_near(std::min({a[0], b[0], c[0]}), std::min({a[1], b[1], c[1]}),
-                                 std::max({a[0], b[0], c[0]}), std::max({a[1], b[1], c[1]}), near);
-            if (near.empty())
-            {
-                count(cells_.owner((a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0),
-                      {a, b, c});
-                continue;
-            }
             pieces.clear();
-            overlay_triangle(a, b, c, cells_, pieces);
+            overlay_triangle(soup.points[tri[0]], soup.points[tri[1]], soup.points[tri[2]], cells_,
+                             pieces);
             for (const Piece& piece : pieces)
             {
                 count(piece.owner, piece.polygon);
@@ -167,7 +156,7 @@ Status CityImpl::index_footprints()
         // without holding any of its faces); source_tiles lists those that hold faces.
         for (std::size_t t = 0; t < tiles_.size(); ++t)
         {
-            if (boxes_overlap_xy(tile_boxes_[t], entry.box, weld_tolerance_ + 2.0 * kOnLine_m))
+            if (boxes_overlap_xy(tile_boxes_[t], entry.box, weld_tolerance_ + kOnOutline_m))
             {
                 entry.tiles.push_back(static_cast<std::uint32_t>(t));
             }
@@ -203,7 +192,7 @@ Result<BuildingMesh> CityImpl::load_footprint_building(const BuildingEntry& entr
             return data.status;
         }
         const TileData& d = **data;
-        const double margin = 2.0 * kOnLine_m;
+        const double margin = kOnOutline_m + 2.0 * kOnLine_m;
         for (const std::uint32_t f :
              d.grid.query(box[0] - margin, box[1] - margin, box[2] + margin, box[3] + margin))
         {

@@ -89,7 +89,7 @@ public:
             whole(out);
             return;
         }
-        if (std::abs(area2) / longest <= 2.0 * kOnLine_m)
+        if (std::abs(area2) <= 2.0 * kOnLine_m * longest)
         {
             vertical(longest);
         }
@@ -640,7 +640,7 @@ private:
                 y += pts_[v][1];
             }
             const auto n = static_cast<double>(poly.v.size());
-            piece.owner = cells_.owner(x / n, y / n);
+            piece.owner = vertical_ ? cells_.facade_owner(piece.polygon) : cells_.owner(x / n, y / n);
             out.push_back(std::move(piece));
         }
     }
@@ -679,10 +679,19 @@ void overlay_triangle(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Cell
         out.push_back(Piece{{a, b, c}, -1});
         return;
     }
-    // Most triangles are far from any outline: one owner, no allocation beyond the piece.
+    // Most triangles are far from any outline: one owner, no allocation beyond the piece. A
+    // facade looks farther: it may belong to an outline it stands just outside of.
+    double longest = 0.0;
+    for (const auto& [p, q] : {std::pair{&a, &b}, std::pair{&b, &c}, std::pair{&c, &a}})
+    {
+        longest = std::max(longest, std::hypot((*q)[0] - (*p)[0], (*q)[1] - (*p)[1]));
+    }
+    const double area2 = cross2(b[0] - a[0], b[1] - a[1], c[0] - a[0], c[1] - a[1]);
+    const double reach = std::abs(area2) <= 2.0 * kOnLine_m * longest ? kOnOutline_m : 0.0;
     thread_local std::vector<std::uint32_t> segments;
-    cells.segments_near(std::min({a[0], b[0], c[0]}), std::min({a[1], b[1], c[1]}),
-                        std::max({a[0], b[0], c[0]}), std::max({a[1], b[1], c[1]}), segments);
+    cells.segments_near(std::min({a[0], b[0], c[0]}) - reach, std::min({a[1], b[1], c[1]}) - reach,
+                        std::max({a[0], b[0], c[0]}) + reach, std::max({a[1], b[1], c[1]}) + reach,
+                        segments);
     if (segments.empty())
     {
         out.push_back(Piece{{a, b, c},

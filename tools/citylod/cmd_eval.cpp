@@ -211,9 +211,9 @@ int run_eval(EvalOptions& options)
     const auto error = measure_surface_error(reference->mesh, result->mesh, error_params);
     if (!error)
     {
-        return report_failure(Status{error.status.code, options.reference + " vs " +
-                                                            options.result + ": " +
-                                                            error.status.detail});
+        return report_failure(
+            Status{error.status.code,
+                   options.reference + " vs " + options.result + ": " + error.status.detail});
     }
     spdlog::debug("measured in {:.3f} s", error->seconds);
 
@@ -224,16 +224,16 @@ int run_eval(EvalOptions& options)
         auto measured = measure_plane_fidelity(truth, result->mesh, plane_params);
         if (!measured)
         {
-            return report_failure(Status{measured.status.code,
-                                         options.planes + ": " + measured.status.detail});
+            return report_failure(
+                Status{measured.status.code, options.planes + ": " + measured.status.detail});
         }
         fidelity = std::move(*measured);
     }
 
     if (!options.json)
     {
-        print_table(options, reference->mesh, result->mesh, *error,
-                    fidelity ? &*fidelity : nullptr, plane_params);
+        print_table(options, reference->mesh, result->mesh, *error, fidelity ? &*fidelity : nullptr,
+                    plane_params);
         return kExitOk;
     }
     const double diag = error->bbox_diagonal;

@@ -128,8 +128,7 @@ int write_outputs(const synth::SyntheticBuilding& building, const std::string& p
             return report_failure(written);
         }
     }
-    const std::string text =
-        gen::truth_planes_json(building, mesh_origin(building.clean), info);
+    const std::string text = gen::truth_planes_json(building, mesh_origin(building.clean), info);
     if (const Status written = write_file_atomic(planes, text); !written)
     {
         undo();
@@ -140,10 +139,11 @@ int write_outputs(const synth::SyntheticBuilding& building, const std::string& p
     {
         ungrouped += plane < 0 ? 1U : 0U;
     }
-    spdlog::info("wrote {}, {} and {} ({} vertices, {} faces, {} truth planes, {} faces on none, "
-                 "mean edge {:.4g} m)",
-                 noisy, truth, planes, building.noisy.n_vertices(), building.noisy.n_faces(),
-                 building.planes.size(), ungrouped, building.mean_edge_length_m);
+    spdlog::info(
+        "wrote {}, {} and {} ({} vertices, {} faces, {} truth planes, {} faces on none, "
+        "mean edge {:.4g} m)",
+        noisy, truth, planes, building.noisy.n_vertices(), building.noisy.n_faces(),
+        building.planes.size(), ungrouped, building.mean_edge_length_m);
     return kExitOk;
 }
 
@@ -222,8 +222,8 @@ int run_city(const GenOptions& options, gen::TiledCitySpec spec)
     {
         faces += tile.faces;
     }
-    spdlog::info("wrote {}: {} tiles, {} buildings, {} faces, {} (origin {}, {}, {})",
-                 options.city, truth->tiles.size(), truth->buildings.size(), faces, truth->crs,
+    spdlog::info("wrote {}: {} tiles, {} buildings, {} faces, {} (origin {}, {}, {})", options.city,
+                 truth->tiles.size(), truth->buildings.size(), faces, truth->crs,
                  truth->srs_origin[0], truth->srs_origin[1], truth->srs_origin[2]);
     return kExitOk;
 }
@@ -283,21 +283,22 @@ int run_gen(GenOptions& options)
         {
             worst = std::max(worst, building.max_plane_residual_m);
         }
-        spdlog::info("read {} buildings (CityJSON {}), largest corner distance to its planes "
-                     "{:.3g} m",
-                     model->buildings.size(), model->version, worst);
+        spdlog::info(
+            "read {} buildings (CityJSON {}), largest corner distance to its planes "
+            "{:.3g} m",
+            model->buildings.size(), model->version, worst);
         const synth::SyntheticBuilding building = gen::densify_buildings(*model, spec);
-        return write_outputs(
-            building, options.args[0], options.format,
-            {{"source", "cityjson"},
-             {"file", std::filesystem::path(options.cityjson).filename().string()},
-             {"buildings", std::to_string(model->buildings.size())}});
+        return write_outputs(building, options.args[0], options.format,
+                             {{"source", "cityjson"},
+                              {"file", std::filesystem::path(options.cityjson).filename().string()},
+                              {"buildings", std::to_string(model->buildings.size())}});
     }
 
     if (options.args.size() != 2)
     {
-        return usage("expected SHAPE OUT_PREFIX (or --from-cityjson FILE OUT_PREFIX, or --city "
-                     "OUT_DIR)");
+        return usage(
+            "expected SHAPE OUT_PREFIX (or --from-cityjson FILE OUT_PREFIX, or --city "
+            "OUT_DIR)");
     }
     const std::string& name = options.args[0];
     if (name == "paper_torus")
@@ -323,8 +324,9 @@ int run_gen(GenOptions& options)
     {
         return usage(std::string("--vertices: ") + error.what());
     }
-    return write_outputs(building, options.args[1], options.format,
-                         {{"source", "synth"}, {"shape", name}, {"seed", std::to_string(spec.seed)}});
+    return write_outputs(
+        building, options.args[1], options.format,
+        {{"source", "synth"}, {"shape", name}, {"seed", std::to_string(spec.seed)}});
 }
 
 }  // namespace
@@ -333,8 +335,9 @@ void add_gen_command(CLI::App& app)
 {
     auto options = std::make_shared<GenOptions>();
     CLI::App* command = app.add_subcommand(
-        "gen", "Generate noisy test meshes with ground truth: a synthetic building, real LoD2 "
-               "buildings from CityJSON, or a tiled city export");
+        "gen",
+        "Generate noisy test meshes with ground truth: a synthetic building, real LoD2 "
+        "buildings from CityJSON, or a tiled city export");
     command->add_option("ARGS", options->args,
                         "SHAPE OUT_PREFIX, or OUT_PREFIX with --from-cityjson; writes "
                         "OUT_PREFIX_noisy.obj, OUT_PREFIX_truth.obj, OUT_PREFIX_planes.json");

@@ -252,8 +252,7 @@ int run_simplify(SimplifyOptions& options)
                 {"bbox_diagonal_m", diagonal}};
         }
         const double error_seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - error_start)
-                .count();
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - error_start).count();
         const CollapseRejections& r = report.collapse.rejected;
         const nlohmann::json json = {
             {"input",

@@ -111,22 +111,26 @@ private:
 
     void build_quadrics();
     [[nodiscard]] int region_summary(VertexHandle v) const;
+    // The region of a face a collapse removes, and of the two faces beside it at its third vertex.
+    struct FaceLoss
+    {
+        int lost = kNoRegion;
+        int beside[2] = {kNoRegion, kNoRegion};
+    };
+    [[nodiscard]] FaceLoss face_loss(HalfedgeHandle h) const;
+    void update_region_summary(VertexHandle v, const FaceLoss& loss);
     void vertex_regions(VertexHandle v, RegionSet& regions) const;
     [[nodiscard]] Candidate evaluate(EdgeHandle e);
     // A lower bound of the edge's heap key (its tie-break term alone), cheap enough for every
     // edge: an edge queued with it pops no later than with its true key.
     [[nodiscard]] double key_bound(EdgeHandle e) const;
-    // Evaluates the edge and stores its placement; false when no placement is valid (the refusal
-    // is counted and the edge deferred).
-    [[nodiscard]] bool reevaluate(EdgeHandle e, double& key);
-    // Evaluates the edge and queues it at its cost.
-    void push(EdgeHandle e);
     void defer(EdgeHandle e);
-    // Marks an edge around a collapse for evaluation when it is next popped, queued at its key
-    // bound.
+    // Queues an edge at its key bound, to be evaluated when it is next popped: the edges around a
+    // collapse, and refused edges given another round.
     void mark_stale(EdgeHandle e);
-    // Evaluates a stale edge just popped. Returns true when it is still the cheapest, false when
-    // it went back into the heap or was deferred.
+    // Evaluates a stale edge just popped and stores its placement. Returns true when it is still
+    // the cheapest, false when it went back into the heap at its cost or was deferred (no valid
+    // placement: the refusal is counted).
     [[nodiscard]] bool refresh(EdgeHandle e);
     // Returns the halfedge to collapse (its to-vertex survives) or an invalid handle, counting the
     // refusal.
@@ -157,6 +161,7 @@ private:
     Vec3d* points_ = nullptr;
     std::vector<std::uint8_t> locked_;
     std::vector<Quadric> quadrics_;
+    std::vector<double> weight_;  // quadrics_[v].weight, packed: key_bound reads it for many edges
     std::vector<int> vertex_region_;     // region summary per vertex, see kNoRegion
     std::vector<std::uint8_t> refused_;  // 1 while the edge waits in deferred_
     std::vector<std::uint8_t> stale_;    // 1: a collapse changed the edge since its evaluation

@@ -16,7 +16,7 @@ namespace citylod::detail
 struct FlatSurface
 {
     std::vector<std::array<Vec3d, 3>> triangles;
-    std::vector<Vec3d> vertices;         //!< non-deleted vertices that have a face
+    std::vector<Vec3d> vertices;          //!< non-deleted vertices that have a face
     std::vector<double> cumulative_area;  //!< cumulative_area[t] = area of triangles 0..t
     [[nodiscard]] double area() const
     {

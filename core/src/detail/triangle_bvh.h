@@ -2,10 +2,10 @@
 // A bounding-volume hierarchy over triangles for exact closest-point queries (docs/metrics.md,
 // docs/decisions/0003-own-bvh.md).
 //
-// Built top-down with a binned surface-area heuristic on the triangle centroids (I. Wald, On fast
-// construction of SAH-based bounding volume hierarchies, 2007), falling back to a median split,
-// in O(F log F). Nodes are boxes of doubles, slightly inflated so that box distances stay lower
-// bounds of the rounded triangle distances: a query returns exactly the smallest computed
+// Built top-down with a binned surface-area heuristic along the widest centroid axis (I. Wald, On
+// fast construction of SAH-based bounding volume hierarchies, 2007), falling back to a median
+// split, in O(F log F). Nodes are boxes of doubles, slightly inflated so that box distances stay
+// lower bounds of the rounded triangle distances: a query returns exactly the smallest computed
 // distance over all triangles, the same as a brute-force loop, whatever its start hint. The tree
 // is immutable after construction, so any number of threads may query it at once.
 

@@ -36,7 +36,10 @@ public:
         z ^= z >> 31U;
         return lo + (hi - lo) * static_cast<double>(z >> 11U) * 0x1.0p-53;
     }
-    Vec3d point(double lo, double hi) { return {uniform(lo, hi), uniform(lo, hi), uniform(lo, hi)}; }
+    Vec3d point(double lo, double hi)
+    {
+        return {uniform(lo, hi), uniform(lo, hi), uniform(lo, hi)};
+    }
 
 private:
     std::uint64_t state_;
@@ -269,9 +272,9 @@ TEST(MetricsSurfaceError, PlaneOffsetByHGivesHEverywhereInWorldCoordinates)
     reorigin(lifted, Vec3d(85000, 447500, 12));
     const auto error = measure_surface_error(patch, lifted, kFewSamples);
     ASSERT_TRUE(error.ok()) << error.status.detail;
-    for (const DistanceStats* s : {&error->reference_to_result, &error->result_to_reference,
-                                   &error->reference_samples_to_result,
-                                   &error->result_vertices_to_reference})
+    for (const DistanceStats* s :
+         {&error->reference_to_result, &error->result_to_reference,
+          &error->reference_samples_to_result, &error->result_vertices_to_reference})
     {
         EXPECT_NEAR(s->mean, h, 1e-9);
         EXPECT_NEAR(s->rms, h, 1e-9);
@@ -337,9 +340,9 @@ TEST(MetricsSurfaceError, SameBitsOnOneAndTwoThreads)
     const SurfaceError one = run(1);
     const SurfaceError two = run(2);
     EXPECT_GT(one.reference_to_result.mean, 0.0);
-    for (auto member : {&SurfaceError::reference_to_result, &SurfaceError::result_to_reference,
-                        &SurfaceError::reference_samples_to_result,
-                        &SurfaceError::result_vertices_to_reference})
+    for (auto member :
+         {&SurfaceError::reference_to_result, &SurfaceError::result_to_reference,
+          &SurfaceError::reference_samples_to_result, &SurfaceError::result_vertices_to_reference})
     {
         EXPECT_EQ((one.*member).mean, (two.*member).mean);
         EXPECT_EQ((one.*member).rms, (two.*member).rms);
@@ -376,8 +379,8 @@ TEST(MetricsSurfaceError, RejectsEmptyMeshesAndBadParams)
     const auto no_reference = measure_surface_error(empty, building.clean);
     EXPECT_EQ(no_reference.status.code, Errc::empty_mesh);
     EXPECT_NE(no_reference.status.detail.find("reference"), std::string::npos);
-    const auto bad = measure_surface_error(building.clean, building.clean,
-                                           {.samples = 0, .min_samples = 0});
+    const auto bad =
+        measure_surface_error(building.clean, building.clean, {.samples = 0, .min_samples = 0});
     EXPECT_EQ(bad.status.code, Errc::bad_params);
     Mesh broken = building.clean;
     broken.set_point(*broken.vertices().begin(), Vec3d(std::nan(""), 0, 0));
@@ -386,7 +389,8 @@ TEST(MetricsSurfaceError, RejectsEmptyMeshesAndBadParams)
 
 TEST(MetricsPlaneFidelity, CleanGableKeepsEveryPlane)
 {
-    const auto building = synth::make_building({.shape = synth::Shape::gable, .edge_length_m = 0.5});
+    const auto building =
+        synth::make_building({.shape = synth::Shape::gable, .edge_length_m = 0.5});
     const auto planes = reference_planes(building);
     Mesh result = building.clean;
     reorigin(result, Vec3d(500000, 5700000, 40));  // planes are in world coordinates
@@ -405,7 +409,8 @@ TEST(MetricsPlaneFidelity, CleanGableKeepsEveryPlane)
 
 TEST(MetricsPlaneFidelity, RemovingOnePlanesFacesReportsItsLoss)
 {
-    const auto building = synth::make_building({.shape = synth::Shape::gable, .edge_length_m = 0.5});
+    const auto building =
+        synth::make_building({.shape = synth::Shape::gable, .edge_length_m = 0.5});
     const auto planes = reference_planes(building);
     const int removed = 2;
     Mesh result = building.clean;
@@ -421,8 +426,7 @@ TEST(MetricsPlaneFidelity, RemovingOnePlanesFacesReportsItsLoss)
     ASSERT_TRUE(fidelity.ok());
     EXPECT_EQ(fidelity->planes_present, planes.size() - 1);
     EXPECT_NEAR(fidelity->share_present,
-                static_cast<double>(planes.size() - 1) / static_cast<double>(planes.size()),
-                1e-12);
+                static_cast<double>(planes.size() - 1) / static_cast<double>(planes.size()), 1e-12);
     EXPECT_FALSE(fidelity->planes[removed].present);
     EXPECT_EQ(fidelity->planes[removed].covered_area_m2, 0.0);
 }
@@ -439,8 +443,8 @@ TEST(MetricsPlaneFidelity, TiltedRoofIsLostBeyondTheAngleTolerance)
     for (auto v : tilted.vertices())
     {
         const Vec3d p = tilted.point(v);
-        tilted.set_point(v, Vec3d(p[0], 5.0 + (p[1] - 5.0) * std::cos(angle),
-                                  (p[1] - 5.0) * std::sin(angle)));
+        tilted.set_point(
+            v, Vec3d(p[0], 5.0 + (p[1] - 5.0) * std::cos(angle), (p[1] - 5.0) * std::sin(angle)));
     }
     const auto lost = measure_plane_fidelity(truth, tilted, {.offset_tolerance_m = 2.0});
     ASSERT_TRUE(lost.ok());
@@ -499,8 +503,7 @@ TEST(MetricsPlaneFidelity, RejectsBadPlanesAndParams)
     EXPECT_EQ(measure_plane_fidelity(no_area, patch).status.code, Errc::bad_params);
     EXPECT_EQ(measure_plane_fidelity({}, patch, {.angle_tolerance_deg = 90}).status.code,
               Errc::bad_params);
-    EXPECT_EQ(measure_plane_fidelity({}, patch, {.min_coverage = 0}).status.code,
-              Errc::bad_params);
+    EXPECT_EQ(measure_plane_fidelity({}, patch, {.min_coverage = 0}).status.code, Errc::bad_params);
     EXPECT_EQ(measure_plane_fidelity({}, Mesh{}).status.code, Errc::empty_mesh);
     const auto none = measure_plane_fidelity({}, patch);
     ASSERT_TRUE(none.ok());

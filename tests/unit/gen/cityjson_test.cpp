@@ -1,12 +1,12 @@
 // Real LoD1/LoD2 buildings read from CityJSON as ground truth.
 
+#include "citylod/gen/cityjson.h"
+
 #include <cmath>
 #include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
-
-#include "citylod/gen/cityjson.h"
 
 #include "cli_runner.h"
 
@@ -15,7 +15,8 @@ namespace citylod::gen
 namespace
 {
 
-const std::filesystem::path kModels = std::filesystem::path(CITYLOD_SHARED_DATA_DIR) / "b_lod_models";
+const std::filesystem::path kModels =
+    std::filesystem::path(CITYLOD_SHARED_DATA_DIR) / "b_lod_models";
 
 struct RealFile
 {
@@ -39,7 +40,8 @@ TEST_P(RealCityJson, DensifiedBuildingsLieOnTheirTruthPlanes)
     {
         GTEST_SKIP() << "shared data not present: " << file.path;
     }
-    auto model = read_cityjson(kModels / file.path, {.building_ids = {}, .max_buildings = file.max_buildings});
+    auto model = read_cityjson(kModels / file.path,
+                               {.building_ids = {}, .max_buildings = file.max_buildings});
     ASSERT_TRUE(model.ok()) << model.status.detail;
     EXPECT_EQ(model->version, file.version);
     ASSERT_GE(model->buildings.size(), file.min_buildings);
@@ -67,7 +69,8 @@ TEST_P(RealCityJson, DensifiedBuildingsLieOnTheirTruthPlanes)
             const Vec3d p = b.clean.point(v);
             ASSERT_TRUE(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]));
             worst = std::max(
-                worst, std::abs(b.planes[static_cast<std::size_t>(plane)].plane.signed_distance(p)));
+                worst,
+                std::abs(b.planes[static_cast<std::size_t>(plane)].plane.signed_distance(p)));
         }
     }
     EXPECT_EQ(on_plane, b.clean.n_faces());
@@ -103,7 +106,8 @@ TEST(CityJson, TakesTheFinestLodAndHonoursTheTransform)
         EXPECT_EQ(building.lod, "2.2") << building.id;
         for (const Plane& plane : building.model.planes)
         {
-            slanted = slanted || (std::abs(plane.normal[2]) > 0.2 && std::abs(plane.normal[2]) < 0.98);
+            slanted =
+                slanted || (std::abs(plane.normal[2]) > 0.2 && std::abs(plane.normal[2]) < 0.98);
         }
         for (const auto& polygon : building.model.polygons)
         {

@@ -66,7 +66,8 @@ INSTANTIATE_TEST_SUITE_P(Shapes, EveryShape,
                          ::testing::Values(Shape::flat, Shape::gable, Shape::hip, Shape::l_shape,
                                            Shape::dormers, Shape::tower, Shape::dome, Shape::block,
                                            Shape::faceted_torus),
-                         [](const auto& test_case) { return std::string(synth::to_string(test_case.param)); });
+                         [](const auto& test_case)
+                         { return std::string(synth::to_string(test_case.param)); });
 
 // The noise is Gaussian along the normal with sigma = k x mean edge: measured on the displacements.
 TEST(SynthNoise, MeasuredLevelMatchesTheRequestedFractionOfTheMeanEdge)
@@ -160,9 +161,10 @@ TEST(SynthDeterminism, SameSeedSameBytesOtherSeedOtherBytes)
         const synth::SyntheticBuilding b = synth::make_building(
             {.shape = Shape::dormers, .edge_length_m = 0.6, .noise_ratio = 0.2, .seed = seed});
         EXPECT_TRUE(write_mesh(b.noisy, dir / (name + ".obj")).ok());
-        testing::write_text(dir / (name + ".json"),
-                            gen::truth_planes_json(b, mesh_origin(b.clean), {{"shape", "dormers"}}));
-        return testing::read_text(dir / (name + ".obj")) + testing::read_text(dir / (name + ".json"));
+        testing::write_text(dir / (name + ".json"), gen::truth_planes_json(b, mesh_origin(b.clean),
+                                                                           {{"shape", "dormers"}}));
+        return testing::read_text(dir / (name + ".obj")) +
+               testing::read_text(dir / (name + ".json"));
     };
     const std::string a = write(7, "a");
     EXPECT_EQ(a, write(7, "b"));

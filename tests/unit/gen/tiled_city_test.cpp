@@ -1,5 +1,7 @@
 // The tiled city export: exact clipping, truth per building, footprints, determinism.
 
+#include "citylod/gen/tiled_city.h"
+
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -12,8 +14,6 @@
 
 #include <gtest/gtest.h>
 #include <ogrsf_frmts.h>
-
-#include "citylod/gen/tiled_city.h"
 
 #include "cli_runner.h"
 
@@ -97,7 +97,8 @@ double distance_to_ring(const std::vector<std::array<double, 2>>& ring, double x
         const double ay = ring[j][1];
         const double dx = ring[i][0] - ax;
         const double dy = ring[i][1] - ay;
-        const double t = std::clamp(((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
+        const double t =
+            std::clamp(((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
         best = std::min(best, std::hypot(ax + t * dx - x, ay + t * dy - y));
     }
     return best;
@@ -143,6 +144,11 @@ TEST(TiledCity, TilesSumToTheUntiledCityAndBuildingsStraddleTwoThreeAndFourTiles
     {
         const Obj obj = read_obj(dir.path() / tile.mesh_path);
         ASSERT_EQ(obj.faces.size(), tile.faces) << tile.name;
+        // No sliver: rotated buildings are triangulated before they are moved.
+        for (const auto& f : obj.faces)
+        {
+            EXPECT_GT(triangle_area(obj, f), 1e-10) << tile.name;
+        }
         const double tile_area = obj_area(obj);
         EXPECT_NEAR(tile_area, tile.area_m2, 1e-9 * tile.area_m2) << tile.name;
         area += tile_area;
@@ -221,8 +227,8 @@ TEST(TiledCity, FootprintsHoldTheirBuildingsAndTheDeclaredTiles)
             for (const auto& f : obj.faces)
             {
                 const Vec3d c = (obj.points[f[0]] + obj.points[f[1]] + obj.points[f[2]]) / 3.0;
-                if (c[2] + o[2] > b.ground_z + 0.05 && in_footprint(b, c[0] + o[0], c[1] + o[1], 0.0) &&
-                    triangle_area(obj, f) > 0.0)
+                if (c[2] + o[2] > b.ground_z + 0.05 &&
+                    in_footprint(b, c[0] + o[0], c[1] + o[1], 0.0) && triangle_area(obj, f) > 0.0)
                 {
                     touches = true;
                     break;
@@ -379,7 +385,8 @@ TEST(TiledCity, BadSpecsAreRejectedBeforeAnythingIsWritten)
 
 TEST(TiledCity, RealBuildingsFromCityJson)
 {
-    const auto path = std::filesystem::path(CITYLOD_SHARED_DATA_DIR) / "b_lod_models/3dbag/multi_lod.json";
+    const auto path =
+        std::filesystem::path(CITYLOD_SHARED_DATA_DIR) / "b_lod_models/3dbag/multi_lod.json";
     if (!std::filesystem::exists(path))
     {
         GTEST_SKIP() << "shared data not present";
@@ -417,9 +424,41 @@ TEST(TiledCity, RealBuildingsFromCityJson)
     EXPECT_TRUE(straddles.count(4) && straddles.count(2));
     for (const CityTileTruth& tile : truth->tiles)
     {
-        area += obj_area(read_obj(dir.path() / tile.mesh_path));
+        const Obj obj = read_obj(dir.path() / tile.mesh_path);
+        area += obj_area(obj);
+        for (const auto& f : obj.faces)
+        {
+            EXPECT_GT(triangle_area(obj, f), 1e-10) << tile.name;
+        }
     }
     EXPECT_NEAR(area, truth->total_area_m2, 1e-9 * truth->total_area_m2);
+}
+
+// Every lot of a larger city (many rotated buildings): a finite, sliver-free surface.
+TEST(TiledCity, LargerCityHasNoDegenerateFaces)
+{
+    testing::TempDir dir;
+    TiledCitySpec spec = small_city();
+    spec.tiles_x = 2;
+    spec.tiles_y = 2;
+    spec.tile_size_m = 60.0;
+    spec.noise_ratio = 0.2;
+    auto truth = write_tiled_city(spec, dir.path());
+    ASSERT_TRUE(truth.ok()) << truth.status.detail;
+    EXPECT_EQ(truth->tiles.size(), 4U);
+    EXPECT_GE(truth->buildings.size(), 25U);
+    for (const CityTileTruth& tile : truth->tiles)
+    {
+        const Obj obj = read_obj(dir.path() / tile.mesh_path);
+        for (const Vec3d& p : obj.points)
+        {
+            ASSERT_TRUE(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]));
+        }
+        for (const auto& f : obj.faces)
+        {
+            EXPECT_GT(triangle_area(obj, f), 1e-10) << tile.name;
+        }
+    }
 }
 
 }  // namespace

@@ -396,6 +396,19 @@ TEST(Run, UnsafeIdsGetSafeFileNames)
     EXPECT_TRUE(std::filesystem::exists(out / "buildings/plain.id-1/lod0.obj"));
 }
 
+TEST(Run, RefusesAnOutputFolderInsideTheInputFolder)
+{
+    TempDir dir;
+    const TestCity city(dir.path(), {{"b1"}});
+    auto config = small_config(dir / "export/out");
+    config.input.path = dir / "export";
+    std::filesystem::create_directories(dir / "export");
+    const auto summary = run_city(config, city, quiet_context());
+    EXPECT_EQ(summary.status.code, Errc::bad_params);
+    EXPECT_NE(summary.status.detail.find("inside the input folder"), std::string::npos);
+    EXPECT_FALSE(std::filesystem::exists(dir / "export/out"));
+}
+
 TEST(Run, ManifestMatchesItsSchema)
 {
     TempDir dir;

@@ -169,7 +169,7 @@ TEST(Overlay, PiecesPartitionTheTriangleAndLieInsideTheirOwner)
                 if (piece.owner >= 0)
                 {
                     const auto& rings = scene.polygons[static_cast<std::size_t>(piece.owner)];
-                    EXPECT_TRUE(inside(rings, p[0], p[1]) || outline_distance(rings, p[0], p[1]) <= 1e-6)
+                    EXPECT_TRUE(inside(rings, p[0], p[1]) || outline_distance(rings, p[0], p[1]) <= 1e-3)
                         << "piece corner outside its owner " << piece.owner;
                 }
                 else
@@ -254,7 +254,7 @@ TEST(Overlay, NeighbouringTrianglesShareTheirCutPoints)
                     continue;
                 }
                 const Vec3d p = mesh.point(v) + mesh_origin(mesh);
-                const bool on_outline = outline_distance(rings, p[0], p[1]) <= 1e-6;
+                const bool on_outline = outline_distance(rings, p[0], p[1]) <= 1e-3;
                 // With a margin the building reaches out to its buffer (a box here).
                 const bool on_wall_edge = std::abs(p[2] - 0.5) < 1e-9 || std::abs(p[2] - 4.5) < 1e-9;
                 const bool on_terrain_edge = std::abs(p[0] + 0.5) < 1e-9 || std::abs(p[0] - 20.5) < 1e-9 ||

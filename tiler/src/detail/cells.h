@@ -4,13 +4,18 @@
 //
 // A building has one or two cells: its footprint (priority 0) and, with a margin, its buffered
 // footprint (priority 1). A point belongs to the first footprint (by building index) containing
-// it, else to the first footprint whose outline it lies on, else likewise for the buffers, else to
-// nobody (the remainder). This rule gives every point exactly one owner, so overlapping or
-// touching footprints and buffers can never share or lose a face.
+// it, else to the first footprint whose outline it lies on (within kOnLine_m), else likewise for
+// the buffers, else to nobody (the remainder). This rule gives every point exactly one owner, so
+// overlapping or touching footprints and buffers can never share or lose a face. Facades get one
+// more chance (facade_owner): a vertical piece lying entirely within kOnOutline_m outside an
+// outline belongs to that footprint.
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
+
+#include "citylod/core/mesh.h"
 
 namespace citylod::tiler::detail
 {
@@ -20,6 +25,13 @@ using Point2 = std::array<double, 2>;
 //! Half-width of the band in which a point counts as on a line or outline, in metres: well above
 //! the rounding of coordinates up to 1e7 m (about 1e-9 m), well below any real geometry.
 inline constexpr double kOnLine_m = 1e-6;
+
+//! A facade this close outside a footprint, over its whole width, still belongs to it: walls
+//! standing on the outline stay with their building when rounding or the seam weld moves them by
+//! a hair. Only facades get this band: whether a vertical face is on one side of an outline or the
+//! other is ill-conditioned, while any other face is cut exactly. Far below any real misfit
+//! between footprints and meshes (that is what footprint_margin_m is for).
+inline constexpr double kOnOutline_m = 1e-3;
 
 struct Ring
 {
@@ -62,15 +74,14 @@ public:
                        std::vector<std::uint32_t>& out) const;
     //! The building owning (x, y) by the rule above, or -1.
     [[nodiscard]] std::int32_t owner(double x, double y) const;
+    //! The owner of a vertical piece (\p polygon, convex, its corners' mean inside it): the owner
+    //! of that mean, else the first footprint (then buffer) whose outline every corner is within
+    //! kOnOutline_m of.
+    [[nodiscard]] std::int32_t facade_owner(std::span<const Vec3d> polygon) const;
 
 private:
-    enum class Where
-    {
-        outside,
-        boundary,
-        inside
-    };
-    [[nodiscard]] Where locate(const Cell& cell, double x, double y) const;
+    //! Even-odd inside, and the distance to the outline.
+    [[nodiscard]] bool locate(const Cell& cell, double x, double y, double& distance) const;
     void cells_near(double x, double y, std::vector<std::uint32_t>& out) const;
 
     std::vector<Cell> cells_;

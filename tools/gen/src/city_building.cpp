@@ -60,6 +60,28 @@ Ring2 clip_half_plane(const Ring2& ring, int axis, double c, double sign)
     return out;
 }
 
+// Replaces every polygon by its ear-clipping triangles. Done in the frame the model was made in,
+// where collinear corners are exactly collinear: after a rotation or a large shift they are not,
+// and the ear clipper would cut slivers of zero area from them.
+void triangulate_in_place(synth::PolygonModel& model)
+{
+    std::vector<synth::ModelPolygon> triangles;
+    for (const auto& polygon : model.polygons)
+    {
+        for (const auto& t : triangulate_polygon(polygon.loop))
+        {
+            const Vec3d& a = polygon.loop[t[0]];
+            const Vec3d& b = polygon.loop[t[1]];
+            const Vec3d& c = polygon.loop[t[2]];
+            if (OpenMesh::cross(b - a, c - a).sqrnorm() > 0.0)
+            {
+                triangles.push_back({{a, b, c}, polygon.surface, polygon.part});
+            }
+        }
+    }
+    model.polygons = std::move(triangles);
+}
+
 }  // namespace
 
 void remove_polygons(synth::PolygonModel& model, const std::vector<bool>& drop)
@@ -143,6 +165,7 @@ CityBuilding synthetic_building(synth::Shape shape)
         }
     }
     remove_polygons(building.model, drop);
+    triangulate_in_place(building.model);
     building.attributes = {{"shape", building.shape}, {"height_m", std::to_string(high - low)}};
     return building;
 }
@@ -155,19 +178,6 @@ Result<CityBuilding> cityjson_building(const CityJsonBuilding& source, const Vec
     building.shape = "cityjson";
     building.model = source.model;
     building.attributes = source.attributes;
-    const Vec3d shift = model_origin - frame_origin;
-    for (auto& polygon : building.model.polygons)
-    {
-        for (Vec3d& p : polygon.loop)
-        {
-            p += shift;
-        }
-    }
-    for (Plane& plane : building.model.planes)
-    {
-        plane.d -= OpenMesh::dot(plane.normal, shift);
-    }
-
     std::vector<bool> drop(building.model.polygons.size(), false);
     for (std::size_t k = 0; k < drop.size(); ++k)
     {
@@ -187,8 +197,9 @@ Result<CityBuilding> cityjson_building(const CityJsonBuilding& source, const Vec
         for (std::size_t k = 0; k < drop.size(); ++k)
         {
             const auto& loop = building.model.polygons[k].loop;
-            drop[k] = faces_down(loop) && std::all_of(loop.begin(), loop.end(), [&](const Vec3d& p)
-                                                      { return p[2] < low + 0.05; });
+            drop[k] =
+                faces_down(loop) && std::all_of(loop.begin(), loop.end(),
+                                                [&](const Vec3d& p) { return p[2] < low + 0.05; });
         }
     }
     std::vector<Ring3> ground;
@@ -257,6 +268,27 @@ Result<CityBuilding> cityjson_building(const CityJsonBuilding& source, const Vec
         }
     }
     remove_polygons(building.model, drop);
+    triangulate_in_place(building.model);
+    // Into the city frame, everything by the same shift (equal points stay equal).
+    const Vec3d shift = model_origin - frame_origin;
+    for (auto& polygon : building.model.polygons)
+    {
+        for (Vec3d& p : polygon.loop)
+        {
+            p += shift;
+        }
+    }
+    for (Ring3& ring : building.footprint)
+    {
+        for (Vec3d& p : ring)
+        {
+            p += shift;
+        }
+    }
+    for (Plane& plane : building.model.planes)
+    {
+        plane.d -= OpenMesh::dot(plane.normal, shift);
+    }
     return building;
 }
 
@@ -351,8 +383,8 @@ double footprint_area_in_quadrant(const CityBuilding& building, const Vec3d& cor
     double area = 0.0;
     for (const Ring3& ring : building.footprint)
     {
-        const Ring2 part = clip_half_plane(clip_half_plane(to_2d(ring), 0, corner[0], sx), 1,
-                                           corner[1], sy);
+        const Ring2 part =
+            clip_half_plane(clip_half_plane(to_2d(ring), 0, corner[0], sx), 1, corner[1], sy);
         area += part.size() >= 3 ? std::abs(signed_area(part)) : 0.0;
     }
     return area;

@@ -24,8 +24,8 @@ struct Disc
 
 struct Places
 {
-    std::vector<Vec3d> corners_4;  // interior tile corners for buildings on 4 tiles
-    std::vector<Vec3d> corners_3;  // ... on 3 tiles
+    std::vector<Vec3d> corners_4;                 // interior tile corners for buildings on 4 tiles
+    std::vector<Vec3d> corners_3;                 // ... on 3 tiles
     std::vector<std::pair<Vec3d, bool>> borders;  // border midpoints; true: horizontal border
     std::vector<Vec3d> lots;
 };
@@ -89,12 +89,10 @@ bool fits(const Disc& disc, const std::vector<Disc>& placed, const Extent& exten
     {
         return false;
     }
-    return std::none_of(placed.begin(), placed.end(),
-                        [&](const Disc& other)
-                        {
-                            return (other.centre - disc.centre).norm() <
-                                   other.radius + disc.radius + kGap;
-                        });
+    return std::none_of(
+        placed.begin(), placed.end(),
+        [&](const Disc& other)
+        { return (other.centre - disc.centre).norm() < other.radius + disc.radius + kGap; });
 }
 
 int quadrants_covered(const CityBuilding& building, const Vec3d& corner, double min_area)

@@ -23,11 +23,10 @@ void append_number(std::string& out, double value, int decimals)
         value = 0.0;  // never "-0"
     }
     char buffer[64];
-    const auto result =
-        decimals < 0
-            ? std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, 17)
-            : std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::fixed,
-                            decimals);
+    const auto result = decimals < 0 ? std::to_chars(buffer, buffer + sizeof(buffer), value,
+                                                     std::chars_format::general, 17)
+                                     : std::to_chars(buffer, buffer + sizeof(buffer), value,
+                                                     std::chars_format::fixed, decimals);
     out.append(buffer, result.ptr);
 }
 
@@ -240,8 +239,8 @@ Status write_footprints(const std::vector<CityBuildingTruth>& buildings,
             }
             if (transform && parts.transform(transform.get()) != OGRERR_NONE)
             {
-                status = Status::error(Errc::io_error, where + ": cannot reproject footprint " +
-                                                           building.id);
+                status = Status::error(Errc::io_error,
+                                       where + ": cannot reproject footprint " + building.id);
                 break;
             }
             if (multi)
@@ -254,8 +253,8 @@ Status write_footprints(const std::vector<CityBuildingTruth>& buildings,
             }
             if (layer->CreateFeature(&feature) != OGRERR_NONE)
             {
-                status = Status::error(Errc::io_error, where + ": cannot write footprint " +
-                                                           building.id);
+                status = Status::error(Errc::io_error,
+                                       where + ": cannot write footprint " + building.id);
             }
         }
     }

@@ -86,8 +86,10 @@ Result<CitySurface> assemble_city(const std::vector<CityBuilding>& buildings, co
     }
 
     // Ground: the extent with a hole at every footprint ring.
-    std::vector<Ring2> rings{
-        {{extent[0], extent[1]}, {extent[2], extent[1]}, {extent[2], extent[3]}, {extent[0], extent[3]}}};
+    std::vector<Ring2> rings{{{extent[0], extent[1]},
+                              {extent[2], extent[1]},
+                              {extent[2], extent[3]},
+                              {extent[0], extent[3]}}};
     std::vector<Vec3d> points3;
     std::vector<Vec3d> corners;
     bool flat = true;

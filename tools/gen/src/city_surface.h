@@ -15,7 +15,7 @@ namespace citylod::gen::detail
 
 struct CitySurface
 {
-    synth::PolygonModel model;    // part = building index, -1 for the ground; explicit planes
+    synth::PolygonModel model;     // part = building index, -1 for the ground; explicit planes
     std::vector<int> plane_begin;  // per building: its first truth plane in model
     std::vector<int> plane_count;
     int ground_plane = -1;  // the flat ground's plane, -1 for a terrain TIN

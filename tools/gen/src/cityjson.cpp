@@ -116,8 +116,7 @@ SurfaceSemantic semantic_at(const json& geometry, const std::vector<std::size_t>
 }
 
 void read_surface(const json& surface, const json& geometry, std::vector<std::size_t> path,
-                  std::size_t vertex_count, const std::string& where,
-                  std::vector<RawSurface>& out)
+                  std::size_t vertex_count, const std::string& where, std::vector<RawSurface>& out)
 {
     if (!surface.is_array())
     {
@@ -497,11 +496,12 @@ CityJsonBuilding build_model(const std::string& id, std::vector<RawSurface> raw,
             own.push_back(planes[static_cast<std::size_t>(p)]);
         }
         snapped[v] = detail::snap_to_planes(points[v], own, options.max_snap_m);
-        building.max_snap_move_m = std::max(building.max_snap_move_m, (snapped[v] - points[v]).norm());
+        building.max_snap_move_m =
+            std::max(building.max_snap_move_m, (snapped[v] - points[v]).norm());
         for (const Plane& plane : own)
         {
-            building.max_plane_residual_m =
-                std::max(building.max_plane_residual_m, std::abs(plane.signed_distance(snapped[v])));
+            building.max_plane_residual_m = std::max(building.max_plane_residual_m,
+                                                     std::abs(plane.signed_distance(snapped[v])));
         }
     }
 
@@ -599,7 +599,8 @@ Result<CityJsonModel> read_cityjson(const std::filesystem::path& path,
     {
         if (!root.is_object() || root.value("type", "") != "CityJSON")
         {
-            return Status::error(Errc::parse_error, where + ": not CityJSON (no \"type\": \"CityJSON\")");
+            return Status::error(Errc::parse_error,
+                                 where + ": not CityJSON (no \"type\": \"CityJSON\")");
         }
         CityJsonModel model;
         model.version = root.value("version", "");
@@ -624,8 +625,7 @@ Result<CityJsonModel> read_cityjson(const std::filesystem::path& path,
             const json& v = vertices[i];
             if (!v.is_array() || v.size() != 3)
             {
-                return Status::error(Errc::parse_error, where + ": /vertices/" +
-                                                            std::to_string(i) +
+                return Status::error(Errc::parse_error, where + ": /vertices/" + std::to_string(i) +
                                                             ": not an [x, y, z] triple");
             }
             world.emplace_back(v[0].get<double>() * scale[0] + translate[0],
@@ -765,8 +765,8 @@ Result<CityJsonModel> read_cityjson(const std::filesystem::path& path,
         model.origin = Vec3d(std::round(centre[0]), std::round(centre[1]), std::round(centre[2]));
         for (Selected& building : selected)
         {
-            CityJsonBuilding built =
-                build_model(building.id, std::move(building.surfaces), world, model.origin, options);
+            CityJsonBuilding built = build_model(building.id, std::move(building.surfaces), world,
+                                                 model.origin, options);
             built.lod = building.lod;
             built.attributes = std::move(building.attributes);
             if (!built.model.polygons.empty())
@@ -782,8 +782,8 @@ Result<CityJsonModel> read_cityjson(const std::filesystem::path& path,
     }
     catch (const json::exception& error)
     {
-        return Status::error(Errc::parse_error, where + ": malformed CityJSON (" +
-                                                    std::string(error.what()) + ")");
+        return Status::error(Errc::parse_error,
+                             where + ": malformed CityJSON (" + std::string(error.what()) + ")");
     }
 }
 
@@ -806,15 +806,15 @@ synth::SyntheticBuilding densify_buildings(const CityJsonModel& model,
         all.plane_count += part.plane_count;
         for (const auto& polygon : part.polygons)
         {
-            all.polygons.push_back({polygon.loop, polygon.surface + surface_offset,
-                                    static_cast<int>(b)});
+            all.polygons.push_back(
+                {polygon.loop, polygon.surface + surface_offset, static_cast<int>(b)});
         }
     }
-    synth::DenseModel dense = synth::densify_model(
-        all, synth::DensifyOptions{.edge_length_m = spec.edge_length_m,
-                                   .jitter_ratio = spec.jitter_ratio,
-                                   .seed = spec.seed * 2 + 1,
-                                   .weld_parts = false});
+    synth::DenseModel dense =
+        synth::densify_model(all, synth::DensifyOptions{.edge_length_m = spec.edge_length_m,
+                                                        .jitter_ratio = spec.jitter_ratio,
+                                                        .seed = spec.seed * 2 + 1,
+                                                        .weld_parts = false});
     synth::SyntheticBuilding out;
     out.clean = std::move(dense.mesh);
     set_mesh_origin(out.clean, model.origin);

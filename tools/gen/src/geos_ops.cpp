@@ -1,10 +1,9 @@
 #include "geos_ops.h"
 
 #include <algorithm>
+#include <geos_c.h>
 #include <map>
 #include <memory>
-
-#include <geos_c.h>
 
 namespace citylod::gen::detail
 {
@@ -52,9 +51,9 @@ Geometry make_polygon(GEOSContextHandle_t context, const std::vector<Ring2>& rin
     {
         holes.push_back(make_ring(context, rings[r]));
     }
-    return Geometry(GEOSGeom_createPolygon_r(context, shell, holes.data(),
-                                             static_cast<unsigned>(holes.size())),
-                    GeometryDeleter{context});
+    return Geometry(
+        GEOSGeom_createPolygon_r(context, shell, holes.data(), static_cast<unsigned>(holes.size())),
+        GeometryDeleter{context});
 }
 
 Ring2 ring_points(GEOSContextHandle_t context, const GEOSGeometry* ring)
@@ -145,8 +144,7 @@ Result<std::vector<std::array<std::uint32_t, 3>>> constrained_triangulation(
             const auto it = index_of.find(corners[k]);
             if (it == index_of.end())
             {
-                return Status::error(Errc::parse_error,
-                                     what + ": triangulation moved a corner");
+                return Status::error(Errc::parse_error, what + ": triangulation moved a corner");
             }
             tri[k] = it->second;
         }

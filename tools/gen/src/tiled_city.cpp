@@ -11,8 +11,6 @@
 #include <set>
 #include <system_error>
 
-#include <nlohmann/json.hpp>
-
 #include "citylod/core/io.h"
 #include "citylod/core/polygon.h"
 #include "citylod/gen/cityjson.h"
@@ -170,9 +168,9 @@ Soup coarse_soup(const synth::PolygonModel& model)
             for (std::size_t k = 0; k < 3; ++k)
             {
                 const Vec3d& p = polygon.loop[t[k]];
-                const auto [it, inserted] = index_of.emplace(
-                    std::array<double, 3>{p[0], p[1], p[2]},
-                    static_cast<std::uint32_t>(soup.points.size()));
+                const auto [it, inserted] =
+                    index_of.emplace(std::array<double, 3>{p[0], p[1], p[2]},
+                                     static_cast<std::uint32_t>(soup.points.size()));
                 if (inserted)
                 {
                     soup.points.push_back(p);
@@ -195,12 +193,16 @@ struct Grid
     {
         return static_cast<long>(std::floor((x - x0) / size));
     }
-    [[nodiscard]] long row(double y) const { return static_cast<long>(std::floor((y - y0) / size)); }
+    [[nodiscard]] long row(double y) const
+    {
+        return static_cast<long>(std::floor((y - y0) / size));
+    }
 };
 
 void clip_to_grid(Soup& soup, const Grid& grid, const Extent& extent)
 {
-    for (long i = grid.column(extent[0]) + 1; grid.x0 + static_cast<double>(i) * grid.size < extent[2]; ++i)
+    for (long i = grid.column(extent[0]) + 1;
+         grid.x0 + static_cast<double>(i) * grid.size < extent[2]; ++i)
     {
         const double x = grid.x0 + static_cast<double>(i) * grid.size;
         if (x > extent[0])
@@ -208,7 +210,8 @@ void clip_to_grid(Soup& soup, const Grid& grid, const Extent& extent)
             detail::split_at(soup, 0, x);
         }
     }
-    for (long j = grid.row(extent[1]) + 1; grid.y0 + static_cast<double>(j) * grid.size < extent[3]; ++j)
+    for (long j = grid.row(extent[1]) + 1; grid.y0 + static_cast<double>(j) * grid.size < extent[3];
+         ++j)
     {
         const double y = grid.y0 + static_cast<double>(j) * grid.size;
         if (y > extent[1])
@@ -432,11 +435,11 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
     }
     const detail::CitySurface& city = *assembled;
 
-    synth::DenseModel dense = synth::densify_model(
-        city.model, synth::DensifyOptions{.edge_length_m = spec.edge_length_m,
-                                          .jitter_ratio = spec.jitter_ratio,
-                                          .seed = spec.seed * 2 + 1,
-                                          .weld_parts = spec.connect_ground});
+    synth::DenseModel dense =
+        synth::densify_model(city.model, synth::DensifyOptions{.edge_length_m = spec.edge_length_m,
+                                                               .jitter_ratio = spec.jitter_ratio,
+                                                               .seed = spec.seed * 2 + 1,
+                                                               .weld_parts = spec.connect_ground});
     Mesh noisy = dense.mesh;
     const double sigma = spec.noise_ratio * dense.mean_edge_length_m;
     synth::add_normal_noise(noisy, sigma, spec.seed * 2 + 2);
@@ -507,8 +510,8 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
             }
             t.footprint.push_back(std::move(points));
         }
-        t.bbox = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
-                  std::numeric_limits<double>::max(), std::numeric_limits<double>::lowest(),
+        t.bbox = {std::numeric_limits<double>::max(),    std::numeric_limits<double>::max(),
+                  std::numeric_limits<double>::max(),    std::numeric_limits<double>::lowest(),
                   std::numeric_limits<double>::lowest(), std::numeric_limits<double>::lowest()};
         const int first = city.plane_begin[b];
         for (int p = first; p < first + city.plane_count[b]; ++p)
@@ -542,8 +545,8 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
         }
         else
         {
-            ++t.planes[static_cast<std::size_t>(plane - city.plane_begin[static_cast<std::size_t>(
-                                                            part)])]
+            ++t.planes[static_cast<std::size_t>(plane -
+                                                city.plane_begin[static_cast<std::size_t>(part)])]
                   .faces;
         }
         for (auto v : noisy.fv_range(f))
@@ -636,9 +639,9 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
         tile.faces = mesh.faces.size();
         const std::string comment = "citylod gen: tile " + tile.name +
                                     ", coordinates relative to <SRSOrigin> of metadata.xml";
-        if (const Status written = write_text(out_dir / relative,
-                                              detail::obj_text(mesh.points, mesh.faces,
-                                                               spec.obj_decimals, comment));
+        if (const Status written =
+                write_text(out_dir / relative,
+                           detail::obj_text(mesh.points, mesh.faces, spec.obj_decimals, comment));
             !written)
         {
             return written;
@@ -653,9 +656,9 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
                               tile_seed(spec.seed + 1, index.first, index.second));
                 const std::filesystem::path path =
                     out_dir / relative.parent_path() / (tile.name + "_L16.obj");
-                if (const Status written = write_text(
-                        path, detail::obj_text(lod.points, lod.faces, spec.obj_decimals,
-                                               comment + ", coarse level"));
+                if (const Status written =
+                        write_text(path, detail::obj_text(lod.points, lod.faces, spec.obj_decimals,
+                                                          comment + ", coarse level"));
                     !written)
                 {
                     return written;
@@ -760,67 +763,6 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
         }
     }
     return truth;
-}
-
-std::string truth_to_json(const TiledCityTruth& truth)
-{
-    using nlohmann::ordered_json;
-    ordered_json buildings = ordered_json::array();
-    for (const CityBuildingTruth& b : truth.buildings)
-    {
-        ordered_json planes = ordered_json::array();
-        for (const CityTruthPlane& p : b.planes)
-        {
-            planes.push_back({{"normal", {p.plane.normal[0], p.plane.normal[1], p.plane.normal[2]}},
-                              {"d", p.plane.d},
-                              {"area", p.area_m2},
-                              {"faces", p.faces}});
-        }
-        ordered_json attributes = ordered_json::object();
-        for (const auto& [name, value] : b.attributes)
-        {
-            attributes[name] = value;
-        }
-        buildings.push_back({{"id", b.id},
-                             {"shape", b.shape},
-                             {"footprint", b.footprint},
-                             {"ground_z", b.ground_z},
-                             {"height_m", b.height_m},
-                             {"tiles", b.tiles},
-                             {"clean_area_m2", b.clean_area_m2},
-                             {"export_area_m2", b.export_area_m2},
-                             {"faces", b.faces},
-                             {"clipped_faces", b.clipped_faces},
-                             {"bbox", b.bbox},
-                             {"planes", planes},
-                             {"ungrouped_faces", b.ungrouped_faces},
-                             {"attributes", attributes}});
-    }
-    ordered_json tiles = ordered_json::array();
-    for (const CityTileTruth& t : truth.tiles)
-    {
-        tiles.push_back({{"name", t.name},
-                         {"mesh", t.mesh_path.generic_string()},
-                         {"square", t.square},
-                         {"vertices", t.vertices},
-                         {"faces", t.faces},
-                         {"area_m2", t.area_m2},
-                         {"buildings", t.buildings}});
-    }
-    const ordered_json root{{"crs", truth.crs},
-                            {"footprint_crs", truth.footprint_crs},
-                            {"srs_origin", truth.srs_origin},
-                            {"extent", truth.extent},
-                            {"mean_edge_length_m", truth.mean_edge_length_m},
-                            {"noise_sigma_m", truth.noise_sigma_m},
-                            {"total_area_m2", truth.total_area_m2},
-                            {"ground_area_m2", truth.ground_area_m2},
-                            {"metadata_xml", truth.metadata_xml.generic_string()},
-                            {"footprints_geojson", truth.footprints_geojson.generic_string()},
-                            {"footprints_gpkg", truth.footprints_gpkg.generic_string()},
-                            {"buildings", buildings},
-                            {"tiles", tiles}};
-    return root.dump(2) + "\n";
 }
 
 }  // namespace citylod::gen

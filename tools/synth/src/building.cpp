@@ -12,7 +12,6 @@
 #include <unordered_map>
 
 #include "citylod/core/polygon.h"
-
 #include "citylod/synth/model.h"
 
 #include "coarse.h"
@@ -107,9 +106,7 @@ Mesh densify(const IndexedModel& indexed, const PolygonModel& model, const Densi
     }
 
     const auto surface_of = [&](FaceHandle f)
-    {
-        return model.polygons[static_cast<std::size_t>(mesh.property(polygon_of, f))].surface;
-    };
+    { return model.polygons[static_cast<std::size_t>(mesh.property(polygon_of, f))].surface; };
     const auto target_of = [&](EdgeHandle e)
     {
         double target = std::numeric_limits<double>::max();
@@ -227,15 +224,37 @@ void jitter(Mesh& mesh, OpenMesh::FPropHandleT<int> polygon_of, const PolygonMod
         {
             const int s =
                 model.polygons[static_cast<std::size_t>(mesh.property(polygon_of, f))].surface;
-            if (std::find(surfaces.begin(), surfaces.end(), s) == surfaces.end())
+            // Area-weighted normal per surface: a sliver's own normal can point anywhere.
+            auto fv = mesh.cfv_iter(f);
+            const Vec3d a = mesh.point(*fv);
+            const Vec3d b = mesh.point(*++fv);
+            const Vec3d c = mesh.point(*++fv);
+            const Vec3d weighted = OpenMesh::cross(b - a, c - a);
+            const auto known = std::find(surfaces.begin(), surfaces.end(), s);
+            if (known == surfaces.end())
             {
                 surfaces.push_back(s);
-                normals.push_back(mesh.calc_face_normal(f));
+                normals.push_back(weighted);
             }
+            else
+            {
+                normals[static_cast<std::size_t>(known - surfaces.begin())] += weighted;
+            }
+        }
+        bool usable = true;
+        for (Vec3d& n : normals)
+        {
+            const double length = n.norm();
+            usable = usable && length > 0.0 && std::isfinite(length);
+            n = length > 0.0 ? n / length : n;
         }
         const double step = ratio * min_altitude(mesh, v) * random.uniform();
         const double angle = 2.0 * std::numbers::pi * random.uniform();
         Vec3d direction(0, 0, 0);
+        if (!usable || !std::isfinite(step))
+        {
+            continue;
+        }
         if (surfaces.size() == 1)
         {
             const Vec3d n = normals[0];
@@ -339,9 +358,9 @@ const char* to_string(Shape shape)
 
 bool shape_from_string(const std::string& name, Shape& shape)
 {
-    for (Shape s : {Shape::plane, Shape::flat, Shape::gable, Shape::hip, Shape::l_shape,
-                    Shape::dormers, Shape::tower, Shape::dome, Shape::block, Shape::torus,
-                    Shape::faceted_torus})
+    for (Shape s :
+         {Shape::plane, Shape::flat, Shape::gable, Shape::hip, Shape::l_shape, Shape::dormers,
+          Shape::tower, Shape::dome, Shape::block, Shape::torus, Shape::faceted_torus})
     {
         if (name == to_string(s))
         {
@@ -394,8 +413,7 @@ void make_conforming(PolygonModel& model, double relative_tolerance, double abso
         return;
     }
     std::sort(corners.begin(), corners.end(),
-              [](const Vec3d& a, const Vec3d& b)
-              {
+              [](const Vec3d& a, const Vec3d& b) {
                   return a[0] < b[0] ||
                          (a[0] == b[0] && (a[1] < b[1] || (a[1] == b[1] && a[2] < b[2])));
               });
@@ -436,7 +454,7 @@ void make_conforming(PolygonModel& model, double relative_tolerance, double abso
                 continue;
             }
             const double reach = std::max(absolute_tolerance,
-                                         relative_tolerance * std::max(1.0, std::sqrt(length2)));
+                                          relative_tolerance * std::max(1.0, std::sqrt(length2)));
             Vec3d lo = a;
             Vec3d hi = a;
             lo.minimize(b);

@@ -97,7 +97,8 @@ const Vec3d kUp(0, 0, 1);
 const Vec3d kDown(0, 0, -1);
 
 // Four walls of an axis-aligned box from z0 to z1.
-void add_box_walls(PolygonModel& m, double x0, double y0, double x1, double y1, double z0, double z1)
+void add_box_walls(PolygonModel& m, double x0, double y0, double x1, double y1, double z0,
+                   double z1)
 {
     m.add({{x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1}}, m.add_plane(), Vec3d(0, -1, 0));
     m.add({{x0, y1, z0}, {x1, y1, z0}, {x1, y1, z1}, {x0, y1, z1}}, m.add_plane(), Vec3d(0, 1, 0));

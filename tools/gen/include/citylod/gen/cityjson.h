@@ -32,7 +32,7 @@ struct CityJsonOptions
     std::vector<std::string> building_ids;  //!< only these buildings (empty: all)
     std::size_t max_buildings = 0;          //!< 0 = no limit; buildings are taken in id order
     double coplanar_angle_deg = 1.0;        //!< adjacent surfaces closer than this may merge ...
-    double coplanar_distance_m = 0.02;      //!< ... if each one's corners are this close to the other
+    double coplanar_distance_m = 0.02;  //!< ... if each one's corners are this close to the other
     double conforming_tolerance_m = 0.002;  //!< corners this close to an edge are inserted into it
     double max_snap_m = 0.05;               //!< largest move of a vertex along one direction
 };

@@ -8,23 +8,24 @@
 //! Gaussian noise along the normals, and writes it the way ContextCapture / DJI Terra do:
 //!
 //! \code
-//!   out_dir/metadata.xml                          <SRS>EPSG:7415</SRS>, <SRSOrigin>x,y,z</SRSOrigin>
-//!   out_dir/[Data/]Tile_+000_+001/Tile_+000_+001.obj       finest level (the only mesh by default)
-//!   out_dir/[Data/]Tile_+000_+001/Tile_+000_+001_L16.obj   optional coarser level (write_coarse_lod)
-//!   out_dir/footprints.geojson, out_dir/footprints.gpkg    layer "footprints": id, shape, height_m
-//!   out_dir/truth.json                                     the TiledCityTruth below, as JSON
-//!   out_dir/truth/<id>_clean.obj, <id>_noisy.obj           optional (write_building_meshes)
+//!   out_dir/metadata.xml                          <SRS>EPSG:7415</SRS>,
+//!   <SRSOrigin>x,y,z</SRSOrigin> out_dir/[Data/]Tile_+000_+001/Tile_+000_+001.obj       finest
+//!   level (the only mesh by default) out_dir/[Data/]Tile_+000_+001/Tile_+000_+001_L16.obj optional
+//!   coarser level (write_coarse_lod) out_dir/footprints.geojson, out_dir/footprints.gpkg    layer
+//!   "footprints": id, shape, height_m out_dir/truth.json                                     the
+//!   TiledCityTruth below, as JSON out_dir/truth/<id>_clean.obj, <id>_noisy.obj           optional
+//!   (write_building_meshes)
 //! \endcode
 //!
 //! Conventions the tiler can rely on:
 //! - Tile `Tile_+III_+JJJ` (ContextCapture naming: sign and 3 digits or more) covers
-//!   x in [grid_offset_m[0] + I * tile_size_m, grid_offset_m[0] + (I + 1) * tile_size_m], likewise y
-//!   with J, in coordinates relative to SRSOrigin. Tile OBJ vertices are relative to SRSOrigin (add it to
-//!   get CRS coordinates). Tiles that would be empty are not written.
+//!   x in [grid_offset_m[0] + I * tile_size_m, grid_offset_m[0] + (I + 1) * tile_size_m], likewise
+//!   y with J, in coordinates relative to SRSOrigin. Tile OBJ vertices are relative to SRSOrigin
+//!   (add it to get CRS coordinates). Tiles that would be empty are not written.
 //! - Triangles are clipped exactly at the tile borders (x = const, y = const lines), so every face
 //!   of a tile lies inside its tile square. Each tile writes its own copy of the vertices on its
-//!   border; with border_jitter_m > 0 each copy is moved by up to that amount (seeded, per tile), so
-//!   neighbouring tiles share border vertices only approximately. With border_jitter_m = 0 the
+//!   border; with border_jitter_m > 0 each copy is moved by up to that amount (seeded, per tile),
+//!   so neighbouring tiles share border vertices only approximately. With border_jitter_m = 0 the
 //!   copies are bit-identical and face areas over all tiles sum to the untiled city's.
 //! - Walls stand exactly on the footprint outline and the ground has holes exactly there (without
 //!   noise); the ground meets the walls edge to edge (one connected surface), unless
@@ -70,7 +71,7 @@ struct TiledCitySpec
     //! Moves the tile grid (not the city) by this much in x and y; tiles are added as needed to
     //! cover the city extent, named by their index in the moved grid (indices may be negative).
     std::array<double, 2> grid_offset_m{0.0, 0.0};
-    bool data_folder = false;       //!< put the tile folders under out_dir/Data/ (as ContextCapture)
+    bool data_folder = false;  //!< put the tile folders under out_dir/Data/ (as ContextCapture)
     bool write_coarse_lod = false;  //!< also write <tile>_L16.obj: the undensified (exact) surface
     //! Random displacement of each tile's copy of its border vertices, in metres: uniform in
     //! [-j, j] along the two axes of the border's own plane (y and z on an x = const border), so
@@ -92,10 +93,10 @@ struct TiledCitySpec
     bool write_geopackage = true;
 
     // --- the city surface -----------------------------------------------------------------------
-    double edge_length_m = 0.5;  //!< target edge length of the dense triangulation
+    double edge_length_m = 0.5;         //!< target edge length of the dense triangulation
     double ground_edge_length_m = 0.0;  //!< of the ground; 0 = edge_length_m
-    double noise_ratio = 0.0;    //!< Gaussian sigma along the normal, fraction of mean edge length
-    double jitter_ratio = 0.3;   //!< tangential jitter of the triangulation (synth's meaning)
+    double noise_ratio = 0.0;   //!< Gaussian sigma along the normal, fraction of mean edge length
+    double jitter_ratio = 0.3;  //!< tangential jitter of the triangulation (synth's meaning)
     std::uint64_t seed = 1;
     bool connect_ground = true;  //!< ground and walls share the outline vertices
     //! Margin of ground around the buildings; the city extent is the tile grid for synthetic
@@ -112,17 +113,19 @@ struct TiledCitySpec
     std::vector<synth::Shape> shapes{synth::Shape::flat, synth::Shape::gable, synth::Shape::hip,
                                      synth::Shape::l_shape, synth::Shape::dormers};
     double lot_size_m = 20.0;  //!< lattice of lots; a building fits in a lot whatever its yaw
-    bool random_yaw = true;    //!< rotate lot buildings by a seeded angle (straddlers stay axis-aligned)
+    bool random_yaw =
+        true;  //!< rotate lot buildings by a seeded angle (straddlers stay axis-aligned)
 
     // --- CityJSON buildings ----------------------------------------------------------------------
-    std::filesystem::path cityjson;   //!< for CitySource::cityjson
+    std::filesystem::path cityjson;         //!< for CitySource::cityjson
     std::vector<std::string> building_ids;  //!< only these CityObjects (empty: all buildings)
     std::size_t max_buildings = 0;          //!< 0 = no limit (after building_ids, in id order)
     //! true keeps the real positions (the grid then covers them); false moves each building (by a
     //! translation in x and y only) onto a compact lattice with straddlers, like a synthetic city.
     bool keep_positions = false;
 
-    // --- extra outputs ----------------------------------------------------------------------------
+    // --- extra outputs
+    // ----------------------------------------------------------------------------
     bool write_truth_json = true;
     bool write_building_meshes = false;  //!< truth/<id>_clean.obj and truth/<id>_noisy.obj (CRS)
 };
@@ -151,9 +154,10 @@ struct CityBuildingTruth
     double height_m = 0.0;  //!< roof top above ground_z
     //! Tiles holding a part of the building (positive area after clipping), sorted by name.
     std::vector<std::string> tiles;
-    double clean_area_m2 = 0.0;   //!< area of the building's faces on the clean truth surface
-    double export_area_m2 = 0.0;  //!< area of its faces as exported (noisy, unclipped = clipped sum)
-    std::size_t faces = 0;        //!< dense faces before clipping
+    double clean_area_m2 = 0.0;  //!< area of the building's faces on the clean truth surface
+    double export_area_m2 =
+        0.0;                //!< area of its faces as exported (noisy, unclipped = clipped sum)
+    std::size_t faces = 0;  //!< dense faces before clipping
     std::size_t clipped_faces = 0;  //!< faces written to the tiles (after clipping)
     std::array<double, 6> bbox{};   //!< minx,miny,minz,maxx,maxy,maxz of the exported faces, CRS
     std::vector<CityTruthPlane> planes;
@@ -164,12 +168,12 @@ struct CityBuildingTruth
 
 struct CityTileTruth
 {
-    std::string name;                //!< "Tile_+000_+001"
+    std::string name;                 //!< "Tile_+000_+001"
     std::filesystem::path mesh_path;  //!< relative to out_dir
-    std::array<double, 4> square{};  //!< minx,miny,maxx,maxy of the tile, CRS (absolute)
+    std::array<double, 4> square{};   //!< minx,miny,maxx,maxy of the tile, CRS (absolute)
     std::size_t vertices = 0;
     std::size_t faces = 0;
-    double area_m2 = 0.0;            //!< of the faces as computed before writing (no border jitter)
+    double area_m2 = 0.0;  //!< of the faces as computed before writing (no border jitter)
     std::vector<std::string> buildings;  //!< ids of the buildings with a part in the tile
 };
 
@@ -178,7 +182,7 @@ struct TiledCityTruth
     std::string crs;
     std::string footprint_crs;
     std::array<double, 3> srs_origin{};
-    std::array<double, 4> extent{};  //!< minx,miny,maxx,maxy of the city surface, CRS
+    std::array<double, 4> extent{};   //!< minx,miny,maxx,maxy of the city surface, CRS
     double mean_edge_length_m = 0.0;  //!< of the clean dense surface
     double noise_sigma_m = 0.0;
     double total_area_m2 = 0.0;  //!< exported surface (ground + buildings), untiled
@@ -190,8 +194,9 @@ struct TiledCityTruth
     std::filesystem::path footprints_gpkg;     //!< relative; empty when not written
 };
 
-//! Writes the tiled city into \p out_dir (created if missing; existing files of the same names are
-//! replaced atomically, other files are left alone).
+//! Writes the tiled city into \p out_dir (created if missing). Tile folders (Tile_*) an earlier
+//! export left there are removed first, so the folder holds this city only; the other files are
+//! replaced atomically, and unrelated files are left alone.
 //! \return the truth, or bad_params (see validate), io_error / parse_error (CityJSON input) naming
 //! the file, with no partial tile written for a failed spec check.
 [[nodiscard]] Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,

@@ -49,7 +49,7 @@ struct BuildingSpec
     //! > 0: densify to exactly this many vertices (longest edges first) instead of to
     //! edge_length_m; the paper's torus has 2686.
     std::size_t target_vertices = 0;
-    std::size_t outlier_count = 0;     //!< vertices of the noisy mesh moved far along their normal
+    std::size_t outlier_count = 0;      //!< vertices of the noisy mesh moved far along their normal
     double outlier_offset_ratio = 3.0;  //!< outlier offset, as a fraction of the mean edge length
 };
 

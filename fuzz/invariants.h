@@ -119,7 +119,8 @@ inline void check_mesh(const Mesh& mesh, bool unit_normals, bool allow_isolated)
         if (valence != 3 || corners[0] == corners[1] || corners[1] == corners[2] ||
             corners[0] == corners[2])
         {
-            violated("face " + std::to_string(f.idx()) + " is not a triangle of 3 distinct corners");
+            violated("face " + std::to_string(f.idx()) +
+                     " is not a triangle of 3 distinct corners");
         }
         for (std::size_t i = 0; i < 3; ++i)
         {

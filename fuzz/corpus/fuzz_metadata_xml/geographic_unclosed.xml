@@ -1,0 +1,1 @@
+<ModelMetadata><SRS>EPSG:4326</SRS>
