@@ -63,9 +63,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             fuzz::violated("the origin is not finite");
         }
     }
-    if (georef.local || georef.crs.empty() || (!georef.enu && georef.crs_wkt.empty()))
+    if (georef.local || georef.crs.empty())
     {
         fuzz::violated("a resolved sidecar georeference has no CRS");
+    }
+    if (!georef.enu && georef.crs_wkt.empty())
+    {
+        fuzz::violated("a resolved projected CRS has no WKT");
     }
     return 0;
 }

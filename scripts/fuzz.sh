@@ -3,8 +3,11 @@
 # fixtures. Usage: scripts/fuzz.sh BUILD_DIR SECONDS_PER_TARGET [TARGET...]
 #
 # Each target starts from its seed corpus (fuzz/corpus/<target>/, read only) plus what earlier runs
-# found (BUILD_DIR/fuzz-work/<target>/, grown in place); crashes, leaks, timeouts and out-of-memory
-# inputs land in BUILD_DIR/fuzz-artifacts/<target>/. Exits non-zero when any target failed.
+# found (BUILD_DIR/fuzz-work/<target>/, grown in place). It runs in libFuzzer's fork mode, so that
+# it goes on after a failure; every failing input lands in BUILD_DIR/fuzz-artifacts/<target>/ and is
+# replayed to classify it. A failure listed in fuzz/known_failures.txt (a bug being fixed elsewhere)
+# is reported; anything else (a new invariant violation, an ASan/UBSan report, a timeout, running
+# out of memory, a leak, a regression fixture failing again) makes the script exit non-zero.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,21 +21,33 @@ if [ ${#targets[@]} -eq 0 ]; then
     done
 fi
 
-# A dictionary per target: the reader's own, or all of them for targets reading every format.
+# A dictionary per target: its own, or all the mesh ones for the pipeline.
 dictionary_for() {
-    local format=${1#fuzz_}
-    if [ -f "fuzz/dict/$format.dict" ]; then
-        echo "fuzz/dict/$format.dict"
+    local name=${1#fuzz_}
+    if [ -f "fuzz/dict/$name.dict" ]; then
+        echo "fuzz/dict/$name.dict"
     elif [ "$1" = fuzz_pipeline ]; then
         cat fuzz/dict/{obj,ply,off,stl}.dict > "$build/fuzz-work/pipeline.dict"
         echo "$build/fuzz-work/pipeline.dict"
     fi
 }
 
-# Regression fixtures are named <anything>.<format>; the reader target of that format replays them.
+# Regression fixtures are named <anything>.<target without fuzz_>, e.g. huge.obj, cut.pipeline.
 regressions_for() {
-    local format=${1#fuzz_}
-    find tests/data/io/regressions -maxdepth 1 -type f -name "*.$format" 2>/dev/null | sort
+    find tests/data/io/regressions -maxdepth 1 -type f -name "*.${1#fuzz_}" 2>/dev/null | sort
+}
+
+# The known-failure line (target, message, reason) whose message the replayed output contains.
+known_failure() {
+    local target=$1 output=$2 known_target message reason
+    while IFS=$'\t' read -r known_target message reason; do
+        case "$known_target" in ''|'#'*) continue ;; esac
+        if [ "$known_target" = "$target" ] && grep -qF -- "$message" <<<"$output"; then
+            echo "$message ($reason)"
+            return 0
+        fi
+    done < fuzz/known_failures.txt
+    return 1
 }
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
@@ -49,26 +64,48 @@ for target in "${targets[@]}"; do
     work="$build/fuzz-work/$target"
     artifacts="$build/fuzz-artifacts/$target"
     mkdir -p "$work" "$artifacts"
-    options=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
-             -artifact_prefix="$artifacts/")
+    options=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1
+             -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$artifacts/")
     [ "$target" = fuzz_pipeline ] && options+=(-max_len=8192) || options+=(-max_len=16384)
     dictionary=$(dictionary_for "$target")
     [ -n "$dictionary" ] && options+=(-dict="$dictionary")
     log="$build/fuzz-work/$target.log"
     start=$(date +%s)
+    marker="$build/fuzz-work/$target.start"
+    touch "$marker"
     status=0
     "$binary" "${options[@]}" "$work" "fuzz/corpus/$target" >"$log" 2>&1 || status=$?
+    elapsed=$(( $(date +%s) - start ))
+    runs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#')
+    coverage=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+' || true)
+    problems=()
+    [ $status -ne 0 ] && problems+=("libFuzzer exited with $status")
+
+    # Classify the inputs this run saved: crashes by their replayed message, the rest always fatal.
+    known=0
+    while IFS= read -r artifact; do
+        replay=$("$binary" "$artifact" 2>&1 || true)
+        case "$(basename "$artifact")" in
+            crash-*)
+                if reason=$(known_failure "$target" "$replay"); then
+                    known=$((known + 1))
+                    echo "fuzz: $target: known failure: $reason: $artifact"
+                    continue
+                fi
+                ;;
+        esac
+        problems+=("$(grep -m1 -E 'invariant violated|ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error' <<<"$replay" || echo "failure") ($artifact)")
+    done < <(find "$artifacts" -type f -newer "$marker" | sort)
+
     mapfile -t fixtures < <(regressions_for "$target")
-    if [ $status -eq 0 ] && [ ${#fixtures[@]} -gt 0 ]; then
-        "$binary" "${fixtures[@]}" >>"$log" 2>&1 || status=$?
+    if [ ${#fixtures[@]} -gt 0 ] && ! "$binary" "${fixtures[@]}" >>"$log" 2>&1; then
+        problems+=("a regression fixture fails again (see $log)")
     fi
-    runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
-    coverage=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo "?")
-    echo "fuzz: $target: $runs runs in $(( $(date +%s) - start )) s, coverage $coverage," \
-         "${#fixtures[@]} regression fixtures, $( [ $status -eq 0 ] && echo ok || echo FAILED)"
-    if [ $status -ne 0 ]; then
+    echo "fuzz: $target: ${runs:-?} runs in ${elapsed} s, coverage ${coverage:-?}," \
+         "${#fixtures[@]} regression fixtures, $known known failures, ${#problems[@]} new problems"
+    if [ ${#problems[@]} -gt 0 ]; then
         failed+=("$target")
-        grep -E 'ERROR|invariant violated|SUMMARY|Test unit written' "$log" | head -20 >&2 || true
+        printf 'fuzz: %s: %s\n' "$target" "${problems[@]}" >&2
         echo "fuzz: full log in $log" >&2
     fi
 done
@@ -77,4 +114,4 @@ if [ ${#failed[@]} -gt 0 ]; then
     echo "fuzz: failed: ${failed[*]} (inputs in $build/fuzz-artifacts/)" >&2
     exit 1
 fi
-echo "fuzz: all ${#targets[@]} targets ran ${seconds} s each without a failure"
+echo "fuzz: all ${#targets[@]} targets ran ${seconds} s each without a new problem"

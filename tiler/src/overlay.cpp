@@ -38,6 +38,11 @@ double cross2(double ax, double ay, double bx, double by) { return ax * by - ay 
 
 double snap(double value) { return std::abs(value) <= kOnLine_m ? 0.0 : value; }
 
+// A triangle whose projection is thinner than kOnOutline_m is a facade for the ownership rule
+// (cells.h), whichever way it is cut (the vertical planes of the vertical case need a projection
+// thinner than the on-line band).
+bool is_facade(double area2, double longest) { return std::abs(area2) <= kOnOutline_m * longest; }
+
 struct Cut
 {
     bool vertex = false;     //!< a vertical plane through a polygon vertex (vertical triangles)
@@ -89,6 +94,7 @@ public:
             whole(out);
             return;
         }
+        facade_ = is_facade(area2, longest);
         if (std::abs(area2) <= 2.0 * kOnLine_m * longest)
         {
             vertical(longest);
@@ -640,7 +646,7 @@ private:
                 y += pts_[v][1];
             }
             const auto n = static_cast<double>(poly.v.size());
-            piece.owner = vertical_ ? cells_.facade_owner(piece.polygon) : cells_.owner(x / n, y / n);
+            piece.owner = facade_ ? cells_.facade_owner(piece.polygon) : cells_.owner(x / n, y / n);
             out.push_back(std::move(piece));
         }
     }
@@ -656,7 +662,8 @@ private:
         crossings_;
     double orientation_ = 1.0;
     double area2_ = 1.0;
-    bool vertical_ = false;
+    bool vertical_ = false;  //!< projects to a segment: cut by vertical planes
+    bool facade_ = false;    //!< thinner than kOnOutline_m seen from above: facade ownership
 };
 
 }  // namespace
@@ -687,7 +694,8 @@ void overlay_triangle(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Cell
         longest = std::max(longest, std::hypot((*q)[0] - (*p)[0], (*q)[1] - (*p)[1]));
     }
     const double area2 = cross2(b[0] - a[0], b[1] - a[1], c[0] - a[0], c[1] - a[1]);
-    const double reach = std::abs(area2) <= 2.0 * kOnLine_m * longest ? kOnOutline_m : 0.0;
+    const bool facade = is_facade(area2, longest);
+    const double reach = facade ? kOnOutline_m : 0.0;
     thread_local std::vector<std::uint32_t> segments;
     cells.segments_near(std::min({a[0], b[0], c[0]}) - reach, std::min({a[1], b[1], c[1]}) - reach,
                         std::max({a[0], b[0], c[0]}) + reach, std::max({a[1], b[1], c[1]}) + reach,

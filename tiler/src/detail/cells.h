@@ -7,8 +7,8 @@
 // it, else to the first footprint whose outline it lies on (within kOnLine_m), else likewise for
 // the buffers, else to nobody (the remainder). This rule gives every point exactly one owner, so
 // overlapping or touching footprints and buffers can never share or lose a face. Facades get one
-// more chance (facade_owner): a vertical piece lying entirely within kOnOutline_m outside an
-// outline belongs to that footprint.
+// more chance (facade_owner): a piece of a facade (a triangle thinner than kOnOutline_m seen from
+// above) lying entirely within kOnOutline_m outside an outline belongs to that footprint.
 
 #include <array>
 #include <cstdint>
@@ -74,7 +74,7 @@ public:
                        std::vector<std::uint32_t>& out) const;
     //! The building owning (x, y) by the rule above, or -1.
     [[nodiscard]] std::int32_t owner(double x, double y) const;
-    //! The owner of a vertical piece (\p polygon, convex, its corners' mean inside it): the owner
+    //! The owner of a facade piece (\p polygon, convex, its corners' mean inside it): the owner
     //! of that mean, else the first footprint (then buffer) whose outline every corner is within
     //! kOnOutline_m of.
     [[nodiscard]] std::int32_t facade_owner(std::span<const Vec3d> polygon) const;

@@ -82,6 +82,69 @@ void triangulate_in_place(synth::PolygonModel& model)
     model.polygons = std::move(triangles);
 }
 
+// The boundary loops of an open model at its lowest level, counter-clockwise from above: walls
+// run along their lower border counter-clockwise (outward normals), so chaining the border edges
+// in the walls' direction gives the footprint.
+Result<std::vector<Ring3>> bottom_loops(const synth::PolygonModel& model, const std::string& id)
+{
+    using Key = std::array<double, 3>;
+    const auto key = [](const Vec3d& p) { return Key{p[0], p[1], p[2]}; };
+    std::map<std::pair<Key, Key>, int> directed;
+    double low = std::numeric_limits<double>::max();
+    for (const auto& polygon : model.polygons)
+    {
+        const std::size_t n = polygon.loop.size();
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            ++directed[{key(polygon.loop[i]), key(polygon.loop[(i + 1) % n])}];
+            low = std::min(low, polygon.loop[i][2]);
+        }
+    }
+    // Several border edges may leave one corner (two loops touching there): any pairing closes.
+    std::multimap<Key, Key> next;
+    for (const auto& [edge, count] : directed)
+    {
+        const bool bottom = edge.first[2] < low + 0.05 && edge.second[2] < low + 0.05;
+        if (count == 1 && directed.find({edge.second, edge.first}) == directed.end() && bottom)
+        {
+            next.emplace(edge.first, edge.second);
+        }
+    }
+    std::vector<Ring3> loops;
+    while (!next.empty())
+    {
+        Ring3 ring;
+        const Key start = next.begin()->first;
+        Key at = start;
+        while (true)
+        {
+            ring.emplace_back(at[0], at[1], at[2]);
+            const auto it = next.find(at);
+            if (it == next.end())
+            {
+                return Status::error(Errc::parse_error,
+                                     "building " + id + ": its lower border does not close");
+            }
+            at = it->second;
+            next.erase(it);
+            if (at == start)
+            {
+                break;
+            }
+        }
+        if (ring.size() >= 3)
+        {
+            loops.push_back(std::move(ring));
+        }
+    }
+    if (loops.empty())
+    {
+        return Status::error(Errc::parse_error,
+                             "building " + id + ": no ground surface and no open lower border");
+    }
+    return loops;
+}
+
 }  // namespace
 
 void remove_polygons(synth::PolygonModel& model, const std::vector<bool>& drop)
@@ -213,10 +276,18 @@ Result<CityBuilding> cityjson_building(const CityJsonBuilding& source, const Vec
     }
     if (ground.empty())
     {
-        return Status::error(Errc::parse_error,
-                             "building " + source.id + ": no ground surface for a footprint");
+        // An open bottom (3dfier's LoD1 solids have no floor): the footprint is the loop of the
+        // walls' lower borders.
+        synth::PolygonModel open = building.model;
+        triangulate_in_place(open);
+        auto loops = bottom_loops(open, source.id);
+        if (!loops)
+        {
+            return loops.status;
+        }
+        building.footprint = std::move(*loops);
     }
-    if (ground.size() == 1)
+    else if (ground.size() == 1)
     {
         building.footprint = ground;
     }

@@ -1,6 +1,8 @@
 #include "city_surface.h"
 
 #include <cmath>
+#include <limits>
+#include <map>
 #include <string>
 
 #include "citylod/core/polygon.h"
@@ -120,6 +122,51 @@ Result<CitySurface> assemble_city(const std::vector<CityBuilding>& buildings, co
         points3.emplace_back(p[0], p[1], flat ? ground_z : terrain_height(corners, p[0], p[1]));
     }
     points3.insert(points3.end(), corners.begin(), corners.end());
+    if (!polygon_is_valid(rings))
+    {
+        // Touching footprints (row houses): the ground's holes are their union. Its corners are
+        // the footprints' own; a corner the union makes takes the nearest footprint height.
+        std::vector<Ring2> holes(rings.begin() + 1, rings.end());
+        auto merged = union_outlines(holes, "city ground");
+        if (!merged)
+        {
+            return Status::error(Errc::bad_params, "buildings: " + merged.status.detail);
+        }
+        std::map<Point2, double> height;
+        for (const Vec3d& p : corners)
+        {
+            height.emplace(Point2{p[0], p[1]}, p[2]);
+        }
+        rings.resize(1);
+        points3.resize(4);
+        for (const Ring2& ring : *merged)
+        {
+            for (const Point2& p : ring)
+            {
+                const auto it = height.find(p);
+                double z = ground_z;
+                if (it != height.end())
+                {
+                    z = it->second;
+                }
+                else
+                {
+                    double best = std::numeric_limits<double>::max();
+                    for (const Vec3d& c : corners)
+                    {
+                        const double d = std::hypot(c[0] - p[0], c[1] - p[1]);
+                        if (d < best)
+                        {
+                            best = d;
+                            z = c[2];
+                        }
+                    }
+                }
+                points3.emplace_back(p[0], p[1], z);
+            }
+            rings.push_back(ring);
+        }
+    }
     auto triangles = constrained_triangulation(rings, "city ground");
     if (!triangles)
     {
