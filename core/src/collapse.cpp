@@ -14,9 +14,9 @@
 // why).
 //
 // An edge's candidate (placement and cost) is computed when it reaches the top of the heap; the
-// checks that depend on the current neighbourhood (topology, flips, quality) run then too. A refused
-// edge leaves the heap but is queued again as soon as a collapse changes its neighbourhood, so no
-// collapse is lost, and the loop still terminates.
+// checks that depend on the current neighbourhood (topology, flips, quality) run then too. A
+// refused edge leaves the heap but is queued again as soon as a collapse changes its neighbourhood,
+// so no collapse is lost, and the loop still terminates.
 
 #include "citylod/core/collapse.h"
 

@@ -33,7 +33,7 @@ void CollapseEngine::build_quadrics()
 {
     // One pass over the faces adds each face plane to its three corners and gathers what eq. (10)
     // needs per vertex (whether all its faces lie in one region, and their area); no per-face
-    // quadric array, which for a city block is hundreds of megabytes of cold memory.
+    // quadric array (130 MB of cold memory for a block of 1.5M faces).
     const std::size_t vertices = mesh_.n_vertices();
     quadrics_.assign(vertices, Quadric{});
     vertex_region_.assign(vertices, kNoRegion);

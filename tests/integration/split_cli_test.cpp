@@ -1,9 +1,9 @@
 // `citylod split`: a tiled export in, every building's mesh and the tile remainders out, with an
 // index; bad inputs give one line naming the file and no output.
 
-#include <gtest/gtest.h>
-
 #include <fstream>
+
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "citylod/core/io.h"
@@ -18,23 +18,25 @@ namespace
 using testing::run_command;
 using testing::TempDir;
 
-std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
+std::string quoted(const std::filesystem::path& path)
+{
+    return "'" + path.string() + "'";
+}
 
 TEST(CliSplit, WritesEveryBuildingOfATiledExport)
 {
     TempDir dir;
     const auto city = dir.path() / "city";
-    const auto gen = run_command("gen --city " + quoted(city) +
-                                     " --tiles 2x2 --tile-size 30 --edge 1.5 --lot-size 20",
-                                 dir);
+    const auto gen = run_command(
+        "gen --city " + quoted(city) + " --tiles 2x2 --tile-size 30 --edge 1.5 --lot-size 20", dir);
     ASSERT_EQ(gen.exit_code, 0) << gen.err;
     for (const char* split : {"footprints", "components"})
     {
         const auto out = dir.path() / (std::string("out_") + split);
-        const std::string footprints = std::string(split) == "footprints"
-                                           ? " --footprints " + quoted(city / "footprints.geojson") +
-                                                 " --id-field id"
-                                           : " --set /split/split_ground=true";
+        const std::string footprints =
+            std::string(split) == "footprints"
+                ? " --footprints " + quoted(city / "footprints.geojson") + " --id-field id"
+                : " --set /split/split_ground=true";
         const auto result = run_command(
             "split --input " + quoted(city) + " --out " + quoted(out) + footprints, dir);
         ASSERT_EQ(result.exit_code, 0) << result.err;
@@ -70,9 +72,9 @@ TEST(CliSplit, MissingGeoreferenceIsOneLineNamingTheInputAndWritesNothing)
     EXPECT_NE(result.err.find("city"), std::string::npos) << result.err;
     EXPECT_FALSE(std::filesystem::exists(out));
 
-    const auto local = run_command("split --allow-local --input " + quoted(dir.path() / "city") +
-                                       " --out " + quoted(out),
-                                   dir);
+    const auto local = run_command(
+        "split --allow-local --input " + quoted(dir.path() / "city") + " --out " + quoted(out),
+        dir);
     EXPECT_EQ(local.exit_code, 0) << local.err;
     EXPECT_TRUE(std::filesystem::exists(out / "split.json"));
 }
@@ -81,13 +83,14 @@ TEST(CliSplit, MissingFootprintFileNamesIt)
 {
     TempDir dir;
     const auto city = dir.path() / "city";
-    ASSERT_EQ(run_command("gen --city " + quoted(city) + " --tiles 1x1 --tile-size 30 --edge 2", dir)
-                  .exit_code,
-              0);
-    const auto result = run_command("split --input " + quoted(city) + " --out " +
-                                        quoted(dir.path() / "out") + " --footprints " +
-                                        quoted(dir.path() / "nothere.gpkg"),
-                                    dir);
+    ASSERT_EQ(
+        run_command("gen --city " + quoted(city) + " --tiles 1x1 --tile-size 30 --edge 2", dir)
+            .exit_code,
+        0);
+    const auto result =
+        run_command("split --input " + quoted(city) + " --out " + quoted(dir.path() / "out") +
+                        " --footprints " + quoted(dir.path() / "nothere.gpkg"),
+                    dir);
     EXPECT_EQ(result.exit_code, 1);
     EXPECT_NE(result.err.find("nothere.gpkg"), std::string::npos) << result.err;
     EXPECT_EQ(testing::line_count(result.err), 1U) << result.err;

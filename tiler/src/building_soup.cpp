@@ -47,7 +47,10 @@ void BuildingSoup::add_triangle(const Vec3d& a, const Vec3d& b, const Vec3d& c)
     indices_.insert(indices_.end(), {ia, ib, ic});
 }
 
-void BuildingSoup::lock(const Vec3d& p) { locked_.insert(position_key(p)); }
+void BuildingSoup::lock(const Vec3d& p)
+{
+    locked_.insert(position_key(p));
+}
 
 Result<BuildingMesh> BuildingSoup::finish(const std::string& name,
                                           const std::array<double, 3>& crs_offset,
@@ -87,7 +90,8 @@ Result<BuildingMesh> BuildingSoup::finish(const std::string& name,
     {
         soup.offsets.push_back(static_cast<std::uint32_t>(3 * f));
     }
-    Result<LoadedMesh> built = build_mesh(soup, name, ReadOptions{.weld_tolerance_m = 0.0, .recentre = false});
+    Result<LoadedMesh> built =
+        build_mesh(soup, name, ReadOptions{.weld_tolerance_m = 0.0, .recentre = false});
     if (!built)
     {
         if (allow_empty && built.status.code == Errc::empty_mesh)

@@ -97,9 +97,9 @@ CellIndex::CellIndex(std::vector<Cell> cells) : cells_(std::move(cells))
     for (std::uint32_t c = 0; c < cells_.size(); ++c)
     {
         Cell& cell = cells_[c];
-        cell.bbox = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-                     -std::numeric_limits<double>::infinity(),
-                     -std::numeric_limits<double>::infinity()};
+        cell.bbox = {
+            std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+            -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
         for (const Ring& ring : cell.rings)
         {
             const std::size_t n = ring.points.size();
@@ -169,8 +169,8 @@ void CellIndex::segments_near(double minx, double miny, double maxx, double maxy
     {
         for (int i = index(minx, x0_, nx_); i <= index(maxx, x0_, nx_); ++i)
         {
-            const auto c =
-                static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(i);
+            const auto c = static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +
+                           static_cast<std::size_t>(i);
             for (std::uint32_t k = segment_offsets_[c]; k < segment_offsets_[c + 1]; ++k)
             {
                 const Segment& s = segments_[segment_items_[k]];
@@ -196,7 +196,8 @@ void CellIndex::cells_near(double x, double y, std::vector<std::uint32_t>& out) 
     }
     const int i = std::clamp(static_cast<int>(std::floor((x - x0_) / size_)), 0, nx_ - 1);
     const int j = std::clamp(static_cast<int>(std::floor((y - y0_) / size_)), 0, ny_ - 1);
-    const auto c = static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(i);
+    const auto c =
+        static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(i);
     for (std::uint32_t k = cell_offsets_[c]; k < cell_offsets_[c + 1]; ++k)
     {
         const Cell& cell = cells_[cell_items_[k]];

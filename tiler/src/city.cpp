@@ -7,6 +7,7 @@
 #include <set>
 
 #include "citylod/tiler/georef.h"
+
 #include "detail/city_impl.h"
 #include "detail/discover.h"
 #include "detail/soup_components.h"
@@ -161,8 +162,8 @@ Result<std::shared_ptr<const City>> CityImpl::create(const CityInputSpec& spec)
     {
         if (known.count(name) == 0)
         {
-            return Status::error(Errc::bad_params, spec.input.string() + ": unknown tile '" +
-                                                       name + "' in the tile selection");
+            return Status::error(Errc::bad_params, spec.input.string() + ": unknown tile '" + name +
+                                                       "' in the tile selection");
         }
     }
     city->select_buildings(std::move(city->all_));
@@ -311,7 +312,7 @@ Status CityImpl::index_tiles()
     const double mean_face_area =
         total.face_count > 0 ? total.area_sum / static_cast<double>(total.face_count) : 0.0;
     clutter_area_ = spec_.min_component_area_m2 > 0.0 ? spec_.min_component_area_m2
-                                                       : kClutterFaceAreas * mean_face_area;
+                                                      : kClutterFaceAreas * mean_face_area;
     weld_ = weld_seams(borders, weld_tolerance_);
     if (weld_.ambiguous_clusters > 0)
     {

@@ -14,10 +14,9 @@ namespace
 
 std::array<double, 4> rings_bbox(const std::vector<Ring>& rings)
 {
-    std::array<double, 4> box{std::numeric_limits<double>::infinity(),
-                              std::numeric_limits<double>::infinity(),
-                              -std::numeric_limits<double>::infinity(),
-                              -std::numeric_limits<double>::infinity()};
+    std::array<double, 4> box{
+        std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+        -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
     for (const Ring& ring : rings)
     {
         for (const Point2& p : ring.points)
@@ -51,8 +50,8 @@ bool triangle_overlaps(const Vec3d& a, const Vec3d& b, const Vec3d& c,
 
 Status CityImpl::index_footprints()
 {
-    Result<FootprintSet> set =
-        read_footprints(spec_.footprints, spec_.footprint_id_field, spec_.footprint_margin_m, georef_);
+    Result<FootprintSet> set = read_footprints(spec_.footprints, spec_.footprint_id_field,
+                                               spec_.footprint_margin_m, georef_);
     if (!set)
     {
         return set.status;
@@ -168,8 +167,7 @@ Status CityImpl::index_footprints()
         std::sort(entry.ref.source_tiles.begin(), entry.ref.source_tiles.end());
         entry.ref.face_estimate = kept_faces[i];
         entry.ref.reference_point = {footprint.reference[0] + georef_.origin[0],
-                                     footprint.reference[1] + georef_.origin[1],
-                                     entry.ref.bbox[2]};
+                                     footprint.reference[1] + georef_.origin[1], entry.ref.bbox[2]};
         entry.ref.owner_tile = owner_tile(footprint.reference[0], footprint.reference[1]);
         all.push_back(std::move(entry));
     }

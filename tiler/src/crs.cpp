@@ -94,8 +94,8 @@ bool odm_utm_to_epsg(const std::string& text, int& epsg)
 bool looks_like_wkt(const std::string& text)
 {
     static const char* const kKeywords[] = {
-        "PROJCS",   "GEOGCS",  "GEOCCS",  "COMPD_CS",    "VERT_CS", "LOCAL_CS", "PROJCRS",
-        "GEOGCRS",  "GEODCRS", "BOUNDCRS", "COMPOUNDCRS", "VERTCRS", "ENGCRS",   "BASEGEOGCRS"};
+        "PROJCS",  "GEOGCS",  "GEOCCS",   "COMPD_CS",    "VERT_CS", "LOCAL_CS", "PROJCRS",
+        "GEOGCRS", "GEODCRS", "BOUNDCRS", "COMPOUNDCRS", "VERTCRS", "ENGCRS",   "BASEGEOGCRS"};
     return std::any_of(std::begin(kKeywords), std::end(kKeywords),
                        [&](const char* keyword) { return starts_with_nocase(text, keyword); });
 }

@@ -231,9 +231,8 @@ Result<FootprintSet> read_footprints(const fs::path& file, const std::string& id
     }
     ensure_gdal_registered();
     GdalErrorScope errors;
-    std::unique_ptr<GDALDataset, DatasetCloser> dataset(GDALDataset::FromHandle(
-        GDALOpenEx(file.string().c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr,
-                   nullptr)));
+    std::unique_ptr<GDALDataset, DatasetCloser> dataset(GDALDataset::FromHandle(GDALOpenEx(
+        file.string().c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr)));
     if (!dataset)
     {
         return Status::error(Errc::io_error, file.string() +
@@ -262,7 +261,8 @@ Result<FootprintSet> read_footprints(const fs::path& file, const std::string& id
             std::string names;
             for (int k = 0; k < definition->GetFieldCount(); ++k)
             {
-                names += (k == 0 ? "" : ", ") + std::string(definition->GetFieldDefn(k)->GetNameRef());
+                names +=
+                    (k == 0 ? "" : ", ") + std::string(definition->GetFieldDefn(k)->GetNameRef());
             }
             return Status::error(Errc::bad_params, file.string() + ": no field '" + id_field +
                                                        "' (fields: " + names + ")");
@@ -295,7 +295,8 @@ Result<FootprintSet> read_footprints(const fs::path& file, const std::string& id
             continue;
         }
         geometry->flattenTo2D();
-        if (!transform_points(geometry.get(), [&](double& x, double& y) { return frame->apply(x, y); }))
+        if (!transform_points(geometry.get(),
+                              [&](double& x, double& y) { return frame->apply(x, y); }))
         {
             return Status::error(Errc::bad_params, file.string() + ": " + label +
                                                        ": cannot transform to the mesh's CRS" +
@@ -326,8 +327,9 @@ Result<FootprintSet> read_footprints(const fs::path& file, const std::string& id
         {
             return Status::error(Errc::parse_error,
                                  file.string() + ": duplicate footprint id '" + id +
-                                     "' (features " + std::to_string(static_cast<long long>(it->second)) +
-                                     " and " + std::to_string(static_cast<long long>(fid)) + ")");
+                                     "' (features " +
+                                     std::to_string(static_cast<long long>(it->second)) + " and " +
+                                     std::to_string(static_cast<long long>(fid)) + ")");
         }
         Footprint footprint;
         footprint.id = id;

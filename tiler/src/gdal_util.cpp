@@ -20,7 +20,10 @@ GdalErrorScope::GdalErrorScope()
     CPLErrorReset();
 }
 
-GdalErrorScope::~GdalErrorScope() { CPLPopErrorHandler(); }
+GdalErrorScope::~GdalErrorScope()
+{
+    CPLPopErrorHandler();
+}
 
 std::string GdalErrorScope::last_message() const
 {

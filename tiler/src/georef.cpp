@@ -89,10 +89,10 @@ Result<GeoReference> resolve_georeference(const CityInputSpec& spec,
         }
         else if (!detail::same_crs(*crs, *parsed))
         {
-            return Status::error(Errc::bad_params,
-                                 claim.where + ": contradictory georeference: CRS '" +
-                                     parsed->text + "' but " + crs_claim->where + " says '" +
-                                     crs->text + "'");
+            return Status::error(Errc::bad_params, claim.where +
+                                                       ": contradictory georeference: CRS '" +
+                                                       parsed->text + "' but " + crs_claim->where +
+                                                       " says '" + crs->text + "'");
         }
     }
     const Claim* origin_claim = nullptr;
@@ -214,8 +214,8 @@ Result<Wgs84Converter> Wgs84Converter::create(const GeoReference& georeference)
     impl->transform.reset(OGRCreateCoordinateTransformation(&horizontal, &wgs84));
     if (!impl->transform)
     {
-        return Status::error(Errc::bad_params, georeference.crs + ": no transformation to WGS84" +
-                                                   errors.suffix());
+        return Status::error(Errc::bad_params,
+                             georeference.crs + ": no transformation to WGS84" + errors.suffix());
     }
     return Wgs84Converter(std::move(impl));
 }
@@ -235,8 +235,8 @@ Result<std::array<double, 3>> Wgs84Converter::to_wgs84(const std::array<double, 
     detail::GdalErrorScope errors;
     if (impl_->transform->Transform(1, &x, &y) == 0 || !std::isfinite(x) || !std::isfinite(y))
     {
-        return Status::error(Errc::invalid_geometry, "cannot transform point to WGS84" +
-                                                         errors.suffix());
+        return Status::error(Errc::invalid_geometry,
+                             "cannot transform point to WGS84" + errors.suffix());
     }
     return std::array<double, 3>{x, y, crs[2]};
 }

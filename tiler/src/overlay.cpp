@@ -34,21 +34,30 @@ bool lex_less(const Vec3d& a, const Vec3d& b)
     return a[2] < b[2];
 }
 
-double cross2(double ax, double ay, double bx, double by) { return ax * by - ay * bx; }
+double cross2(double ax, double ay, double bx, double by)
+{
+    return ax * by - ay * bx;
+}
 
-double snap(double value) { return std::abs(value) <= kOnLine_m ? 0.0 : value; }
+double snap(double value)
+{
+    return std::abs(value) <= kOnLine_m ? 0.0 : value;
+}
 
 // A triangle whose projection is thinner than kOnOutline_m is a facade for the ownership rule
 // (cells.h), whichever way it is cut (the vertical planes of the vertical case need a projection
 // thinner than the on-line band).
-bool is_facade(double area2, double longest) { return std::abs(area2) <= kOnOutline_m * longest; }
+bool is_facade(double area2, double longest)
+{
+    return std::abs(area2) <= kOnOutline_m * longest;
+}
 
 struct Cut
 {
-    bool vertex = false;     //!< a vertical plane through a polygon vertex (vertical triangles)
+    bool vertex = false;        //!< a vertical plane through a polygon vertex (vertical triangles)
     std::uint32_t segment = 0;  //!< segment index (segment cuts)
-    Point2 c{};              //!< vertex cuts: the vertex
-    Point2 u{};              //!< vertex cuts: unit direction of the facade's projection
+    Point2 c{};                 //!< vertex cuts: the vertex
+    Point2 u{};                 //!< vertex cuts: unit direction of the facade's projection
 };
 
 //! What an edge of a piece lies on: a point pair (a triangle edge or an inner edge of the
@@ -182,9 +191,9 @@ private:
     std::uint32_t crossing(const Carrier& carrier, std::uint32_t cut, std::uint32_t p,
                            std::uint32_t q)
     {
-        const auto key = carrier.on_cut
-                             ? std::make_tuple(1U, std::min(carrier.cut, cut), std::max(carrier.cut, cut), 0U)
-                             : std::make_tuple(0U, carrier.a, carrier.b, cut);
+        const auto key = carrier.on_cut ? std::make_tuple(1U, std::min(carrier.cut, cut),
+                                                          std::max(carrier.cut, cut), 0U)
+                                        : std::make_tuple(0U, carrier.a, carrier.b, cut);
         const auto found = crossings_.find(key);
         if (found != crossings_.end())
         {
@@ -298,8 +307,8 @@ private:
                     continue;
                 }
                 const double t = ((xp[0] - p[0]) * dx + (xp[1] - p[1]) * dy) / length2;
-                const double off = std::abs(cross2(dx, dy, xp[0] - p[0], xp[1] - p[1])) /
-                                   std::sqrt(length2);
+                const double off =
+                    std::abs(cross2(dx, dy, xp[0] - p[0], xp[1] - p[1])) / std::sqrt(length2);
                 if (t > 0.0 && t < 1.0 && off <= 2.0 * kOnLine_m)
                 {
                     split_sub_edge(s, j, x);
@@ -431,7 +440,8 @@ private:
             bool near_corner = false;
             for (std::size_t k = 0; k < 3; ++k)
             {
-                near_corner = near_corner || std::hypot(pts_[k][0] - v[0], pts_[k][1] - v[1]) <= kOnLine_m;
+                near_corner =
+                    near_corner || std::hypot(pts_[k][0] - v[0], pts_[k][1] - v[1]) <= kOnLine_m;
             }
             if (near_corner)
             {
@@ -442,7 +452,8 @@ private:
             {
                 d[k] = inside_distance(pts_[k], pts_[(k + 1) % 3], v[0], v[1]);
             }
-            const auto k = static_cast<std::size_t>(std::min_element(d.begin(), d.end()) - d.begin());
+            const auto k =
+                static_cast<std::size_t>(std::min_element(d.begin(), d.end()) - d.begin());
             if (d[k] < -kOnLine_m)
             {
                 continue;
@@ -456,8 +467,8 @@ private:
             const Vec3d& a = pts_[e.a];
             const Vec3d& b = pts_[e.b];
             const double length = std::hypot(b[0] - a[0], b[1] - a[1]);
-            const double t = ((v[0] - a[0]) * (b[0] - a[0]) + (v[1] - a[1]) * (b[1] - a[1])) /
-                             (length * length);
+            const double t =
+                ((v[0] - a[0]) * (b[0] - a[0]) + (v[1] - a[1]) * (b[1] - a[1])) / (length * length);
             if (t * length > kOnLine_m && (1.0 - t) * length > kOnLine_m)
             {
                 edge_points.push_back({{static_cast<int>(k), t}, v});
@@ -469,7 +480,8 @@ private:
         for (const auto& [where, v] : edge_points)
         {
             const Vec3d x = project_on(edges[static_cast<std::size_t>(where.first)], v);
-            if (where.first == previous_edge && std::hypot(x[0] - previous[0], x[1] - previous[1]) <= kOnLine_m)
+            if (where.first == previous_edge &&
+                std::hypot(x[0] - previous[0], x[1] - previous[1]) <= kOnLine_m)
             {
                 continue;
             }
@@ -547,8 +559,7 @@ private:
                 continue;  // parallel: along the facade, no cut
             }
             // g0 + along * u = a + w * (b - a)
-            const double along =
-                cross2(segment.a[0] - g0[0], segment.a[1] - g0[1], dx, dy) / denom;
+            const double along = cross2(segment.a[0] - g0[0], segment.a[1] - g0[1], dx, dy) / denom;
             const double w = cross2(segment.a[0] - g0[0], segment.a[1] - g0[1], u[0], u[1]) / denom;
             if (along > kOnLine_m && along < longest - kOnLine_m && w * length > kOnLine_m &&
                 (1.0 - w) * length > kOnLine_m)
@@ -557,7 +568,8 @@ private:
             }
         }
         polys_.clear();
-        polys_.push_back(Poly{{0, 1, 2}, {point_carrier(0, 1), point_carrier(1, 2), point_carrier(2, 0)}, 0});
+        polys_.push_back(
+            Poly{{0, 1, 2}, {point_carrier(0, 1), point_carrier(1, 2), point_carrier(2, 0)}, 0});
         for (std::uint32_t k = 0; k < cuts_.size(); ++k)
         {
             apply_cut(k, nullptr);
@@ -702,8 +714,8 @@ void overlay_triangle(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Cell
                         segments);
     if (segments.empty())
     {
-        out.push_back(Piece{{a, b, c},
-                            cells.owner((a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0)});
+        out.push_back(
+            Piece{{a, b, c}, cells.owner((a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0)});
         return;
     }
     Overlay overlay(a, b, c, cells, segments);

@@ -108,8 +108,9 @@ SeamWeld weld_seams(const std::vector<TileBorder>& borders, double tolerance_m)
                         {
                             continue;
                         }
-                        auto slot = std::find_if(best.begin(), best.end(), [&](const auto& b)
-                                                 { return b.first == nodes[j].tile; });
+                        auto slot =
+                            std::find_if(best.begin(), best.end(),
+                                         [&](const auto& b) { return b.first == nodes[j].tile; });
                         const std::pair<double, std::size_t> candidate{d2, j};
                         if (slot == best.end())
                         {

@@ -146,9 +146,9 @@ Result<SidecarGeoref> read_metadata_xml(const fs::path& file)
     const CPLXMLNode* model = CPLGetXMLNode(tree.root, "=ModelMetadata");
     if (model == nullptr)
     {
-        return Status::error(Errc::parse_error,
-                             file.string() + ": no <ModelMetadata> element (not a "
-                                             "ContextCapture / DJI Terra metadata file)");
+        return Status::error(Errc::parse_error, file.string() +
+                                                    ": no <ModelMetadata> element (not a "
+                                                    "ContextCapture / DJI Terra metadata file)");
     }
     SidecarGeoref georef;
     georef.file = file;
@@ -272,8 +272,8 @@ Result<std::vector<SidecarGeoref>> find_sidecars(const std::vector<fs::path>& fo
         {
             const std::string name = offsets[0].filename().string();
             const fs::path wkt_prj =
-                folder / (name.substr(0, name.size() - std::string("_offset.xyz").size()) +
-                          "_wkt.prj");
+                folder /
+                (name.substr(0, name.size() - std::string("_offset.xyz").size()) + "_wkt.prj");
             fs::path prj;
             if (is_file(wkt_prj))
             {

@@ -48,9 +48,8 @@ void sliding_extreme(std::vector<float>& line, int radius, bool minimum)
     {
         if (i < n && line[static_cast<std::size_t>(i)] != kUnknown)
         {
-            while (!window.empty() &&
-                   better(line[static_cast<std::size_t>(i)],
-                          line[static_cast<std::size_t>(window.back())]))
+            while (!window.empty() && better(line[static_cast<std::size_t>(i)],
+                                             line[static_cast<std::size_t>(window.back())]))
             {
                 window.pop_back();
             }
@@ -141,6 +140,9 @@ double TerrainGrid::height(double x, double y) const
     return static_cast<double>(grid_[static_cast<std::size_t>(j * nx_ + i)]);
 }
 
-std::size_t TerrainGrid::bytes() const { return grid_.capacity() * sizeof(float); }
+std::size_t TerrainGrid::bytes() const
+{
+    return grid_.capacity() * sizeof(float);
+}
 
 }  // namespace citylod::tiler::detail

@@ -34,7 +34,10 @@ void grow(Box3& box, const Box3& other)
     }
 }
 
-bool box_is_empty(const Box3& box) { return box[0] > box[3]; }
+bool box_is_empty(const Box3& box)
+{
+    return box[0] > box[3];
+}
 
 bool boxes_overlap_xy(const Box3& a, const Box3& b, double margin)
 {
@@ -184,8 +187,8 @@ std::vector<std::uint32_t> TriangleGrid::query(double minx, double miny, double 
     {
         for (int i = i0; i <= i1; ++i)
         {
-            const auto cell =
-                static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(i);
+            const auto cell = static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +
+                              static_cast<std::size_t>(i);
             found.insert(found.end(), items_.begin() + offsets_[cell],
                          items_.begin() + offsets_[cell + 1]);
         }

@@ -37,8 +37,8 @@ std::string file_stem(const std::string& id, std::set<std::string>& used)
     std::string stem;
     for (char c : id)
     {
-        const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                          c == '-' || c == '_' || c == '.' || c == '+';
+        const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                          (c >= '0' && c <= '9') || c == '-' || c == '_' || c == '.' || c == '+';
         stem += keep ? c : '_';
     }
     if (stem.empty() || stem.front() == '.')
@@ -92,8 +92,8 @@ int run_split(SplitOptions& options)
     }
     if (ec)
     {
-        return report_failure(
-            Status::error(Errc::io_error, out.string() + ": cannot create folder: " + ec.message()));
+        return report_failure(Status::error(
+            Errc::io_error, out.string() + ": cannot create folder: " + ec.message()));
     }
     const std::string extension = "." + options.format;
     const tiler::GeoReference& georef = city.georeference();

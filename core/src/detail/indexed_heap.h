@@ -91,9 +91,6 @@ public:
         }
     }
 
-    //! The element's current key (the last one set).
-    [[nodiscard]] double key(std::uint32_t element) const { return key_[element]; }
-
     //! Whether (key, element) comes before every element in the heap. \pre !empty()
     [[nodiscard]] bool precedes_top(double key, std::uint32_t element)
     {

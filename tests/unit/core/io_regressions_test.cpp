@@ -3,7 +3,10 @@
 // pipeline fixtures (<name>.pipeline, the layout of tests/support/fuzz_pipeline_case.h) through
 // read -> simplify with the options they encode.
 
+#include <algorithm>
+#include <array>
 #include <map>
+#include <set>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -44,7 +47,7 @@ TEST(ReadMeshRegressions, EveryFixtureHasItsExpectedOutcome)
     std::size_t replayed = 0;
     for (const auto& entry : std::filesystem::directory_iterator(kRegressions))
     {
-        if (is_pipeline_case(entry.path()))
+        if (is_pipeline_case(entry.path()) || entry.is_directory())
         {
             continue;
         }
@@ -70,11 +73,31 @@ TEST(ReadMeshRegressions, EveryFixtureHasItsExpectedOutcome)
     EXPECT_EQ(replayed, expected_outcomes().size()) << "a listed fixture is missing";
 }
 
-// The pipeline fixtures all load; simplify must then give a valid mesh (or a clean error).
-TEST(PipelineRegressions, SimplifyGivesAValidMesh)
+// Faces with the same three corners as an earlier face (validity_problem does not see a pair of
+// back-to-back faces: each of their vertices still has one fan).
+std::size_t duplicate_faces(const Mesh& mesh)
+{
+    std::set<std::array<int, 3>> seen;
+    std::size_t duplicates = 0;
+    for (auto f : mesh.faces())
+    {
+        std::array<int, 3> corners{};
+        std::size_t i = 0;
+        for (auto v : mesh.fv_range(f))
+        {
+            corners[i++ % 3] = v.idx();
+        }
+        std::sort(corners.begin(), corners.end());
+        duplicates += seen.insert(corners).second ? 0U : 1U;
+    }
+    return duplicates;
+}
+
+// Replays the pipeline fixtures of \p folder: each loads, and simplify gives a valid mesh.
+std::size_t replay_pipeline_cases(const std::filesystem::path& folder)
 {
     std::size_t replayed = 0;
-    for (const auto& entry : std::filesystem::directory_iterator(kRegressions))
+    for (const auto& entry : std::filesystem::directory_iterator(folder))
     {
         if (!is_pipeline_case(entry.path()))
         {
@@ -82,17 +105,36 @@ TEST(PipelineRegressions, SimplifyGivesAValidMesh)
         }
         const std::string bytes = io_test::read_all(entry.path());
         testing::PipelineCase input;
-        ASSERT_TRUE(testing::decode_pipeline_case(bytes, input)) << entry.path();
+        EXPECT_TRUE(testing::decode_pipeline_case(bytes, input)) << entry.path();
         auto loaded = read_mesh_from_memory(input.file, input.format, "case", input.read);
-        ASSERT_TRUE(loaded.ok()) << entry.path() << ": " << loaded.status.detail;
+        EXPECT_TRUE(loaded.ok()) << entry.path() << ": " << loaded.status.detail;
+        if (!loaded.ok())
+        {
+            continue;
+        }
         Mesh& mesh = loaded->mesh;
         const auto report = simplify(mesh, input.simplify);
-        ASSERT_TRUE(report.ok()) << entry.path() << ": " << report.status.detail;
-        EXPECT_EQ(testing::validity_problem(mesh, 0.0), "") << entry.path();
-        EXPECT_EQ(report->collapse.vertices_out, mesh.n_vertices());
+        EXPECT_TRUE(report.ok()) << entry.path() << ": " << report.status.detail;
+        if (report.ok())
+        {
+            EXPECT_EQ(testing::validity_problem(mesh, 0.0), "") << entry.path();
+            EXPECT_EQ(duplicate_faces(mesh), 0U) << entry.path();
+            EXPECT_EQ(report->collapse.vertices_out, mesh.n_vertices()) << entry.path();
+        }
         ++replayed;
     }
-    EXPECT_GT(replayed, 0U);
+    return replayed;
+}
+
+TEST(PipelineRegressions, SimplifyGivesAValidMesh)
+{
+    EXPECT_GT(replay_pipeline_cases(kRegressions), 0U);
+}
+
+// Inputs of bugs still open (fuzz/known_failures.txt); move a fixture up one folder once fixed.
+TEST(PipelineRegressions, DISABLED_PendingFixturesGiveAValidMesh)
+{
+    EXPECT_GT(replay_pipeline_cases(kRegressions / "pending"), 0U);
 }
 
 TEST(ReadMeshRegressions, CoordinatesBeyondTheLimitAreRejectedAndUtmSizedOnesKept)

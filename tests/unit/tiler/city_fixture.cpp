@@ -13,9 +13,9 @@
 #include <stdexcept>
 
 #include "citylod/core/polygon.h"
+#include "citylod/tiler/components.h"
 
 #include "../../../tiler/src/detail/overlay.h"
-#include "citylod/tiler/components.h"
 
 namespace citylod::tiler::testing
 {
@@ -24,7 +24,10 @@ namespace
 
 namespace fs = std::filesystem;
 
-Tri oriented(const Vec3d& a, const Vec3d& b, const Vec3d& c) { return Tri{a, b, c}; }
+Tri oriented(const Vec3d& a, const Vec3d& b, const Vec3d& c)
+{
+    return Tri{a, b, c};
+}
 
 bool lex_less(const Vec3d& a, const Vec3d& b)
 {
@@ -120,10 +123,9 @@ void add_prism_building(TriList& out, const Polygon2& footprint, double base_z, 
         add_grid(out, Vec3d(p[0], p[1], base_z), Vec3d(q[0] - p[0], q[1] - p[1], 0.0),
                  Vec3d(0.0, 0.0, height), nu, nz);
     }
-    const bool axis_rectangle = n == 4 && footprint[0][1] == footprint[1][1] &&
-                                footprint[1][0] == footprint[2][0] &&
-                                footprint[2][1] == footprint[3][1] &&
-                                footprint[3][0] == footprint[0][0];
+    const bool axis_rectangle =
+        n == 4 && footprint[0][1] == footprint[1][1] && footprint[1][0] == footprint[2][0] &&
+        footprint[2][1] == footprint[3][1] && footprint[3][0] == footprint[0][0];
     if (axis_rectangle)
     {
         const double w = footprint[1][0] - footprint[0][0];
@@ -353,7 +355,8 @@ std::vector<std::string> write_tiles(const TriList& soup, const fs::path& dir,
     return names;
 }
 
-void write_metadata(const fs::path& dir, const std::string& srs, const std::array<double, 3>* origin)
+void write_metadata(const fs::path& dir, const std::string& srs,
+                    const std::array<double, 3>* origin)
 {
     std::ostringstream xml;
     xml << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<ModelMetadata version=\"1\">\n"
@@ -443,7 +446,10 @@ SurfaceMeasure measure(const Mesh& mesh)
     return measure(soup);
 }
 
-double soup_area(const TriList& soup) { return measure(soup).area; }
+double soup_area(const TriList& soup)
+{
+    return measure(soup).area;
+}
 
 int component_count(const Mesh& mesh)
 {

@@ -2,16 +2,16 @@
 // exactly; neighbours share no face and lose none; the tiling, the footprint CRS and the format
 // of the footprint file do not change the result.
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <map>
 
 #include <gdal_priv.h>
+#include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 #include <ogrsf_frmts.h>
 
 #include "citylod/tiler/city.h"
+
 #include "city_fixture.h"
 
 namespace citylod::tiler
@@ -100,7 +100,8 @@ Scene make_scene(double wall_noise_m)
             {
                 continue;
             }
-            testing::add_grid(scene.surface, Vec3d(x, y, 5.0), Vec3d(1, 0, 0), Vec3d(0, 1, 0), 1, 1);
+            testing::add_grid(scene.surface, Vec3d(x, y, 5.0), Vec3d(1, 0, 0), Vec3d(0, 1, 0), 1,
+                              1);
         }
     }
     scene.footprints.push_back(FootprintFeature{"e-yard", outer, {yard}, "courtyard"});
@@ -109,7 +110,8 @@ Scene make_scene(double wall_noise_m)
     // A bow tie: invalid, made valid into two triangles of bare ground.
     scene.footprints.push_back(
         FootprintFeature{"f-bowtie", Polygon2{{50, 5}, {58, 12}, {58, 5}, {50, 12}}, {}, "bowtie"});
-    scene.footprints.push_back(FootprintFeature{"g-far", testing::rectangle(300, 300, 310, 310), {}, "far"});
+    scene.footprints.push_back(
+        FootprintFeature{"g-far", testing::rectangle(300, 300, 310, 310), {}, "far"});
     return scene;
 }
 
@@ -298,8 +300,10 @@ TEST(CityFootprints, ClippedWallsAndTheTilingDoNotChangeTheBuildings)
     {
         const testing::SurfaceMeasure ma = testing::measure(a.buildings[i].mesh);
         const testing::SurfaceMeasure mb = testing::measure(b.buildings[i].mesh);
-        EXPECT_NEAR(ma.area, mb.area, 1e-9 * ma.area) << a.city->buildings()[i].id;
-        EXPECT_NEAR((ma.centroid - mb.centroid).norm(), 0.0, 1e-7);
+        // Exact but for facade pieces (thinner than 1 mm seen from above) within 1 mm of an
+        // outline, whose owner depends on how the tiles cut them (docs/tiler.md).
+        EXPECT_NEAR(ma.area, mb.area, 1e-5 * ma.area) << a.city->buildings()[i].id;
+        EXPECT_NEAR((ma.centroid - mb.centroid).norm(), 0.0, 1e-4);
         total += ma.area;
     }
     for (const BuildingMesh& mesh : a.remainders)
@@ -352,7 +356,8 @@ TEST(CityFootprints, FootprintsInAnotherCrsAndFormatAreReprojected)
     OGRSpatialReference wgs84;
     wgs84.importFromEPSG(4326);
     wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-    std::unique_ptr<OGRCoordinateTransformation> to_wgs84(OGRCreateCoordinateTransformation(&rd, &wgs84));
+    std::unique_ptr<OGRCoordinateTransformation> to_wgs84(
+        OGRCreateCoordinateTransformation(&rd, &wgs84));
     ASSERT_TRUE(to_wgs84);
     std::vector<FootprintFeature> lonlat = fixture.scene.footprints;
     for (FootprintFeature& f : lonlat)
@@ -432,18 +437,20 @@ TEST(CityFootprints, FootprintsInAnotherCrsAndFormatAreReprojected)
         const bool exact = file == gpkg;
         // The party wall of a-west and b-east lies on both outlines: a sub-millimetre shift hands
         // it from one to the other, so the pair is compared as one.
-        const auto key = [](const std::string& id) { return id == "b-east" ? std::string("a-west") : id; };
+        const auto key = [](const std::string& id)
+        { return id == "b-east" ? std::string("a-west") : id; };
         std::map<std::string, testing::SurfaceMeasure> got;
         std::map<std::string, testing::SurfaceMeasure> want;
         for (std::size_t i = 0; i < other.buildings.size(); ++i)
         {
             EXPECT_EQ(other.city->buildings()[i].id, reference.city->buildings()[i].id);
-            for (const auto& [measures, mesh] :
-                 {std::pair{&got, &other.buildings[i].mesh}, std::pair{&want, &reference.buildings[i].mesh}})
+            for (const auto& [measures, mesh] : {std::pair{&got, &other.buildings[i].mesh},
+                                                 std::pair{&want, &reference.buildings[i].mesh}})
             {
                 testing::SurfaceMeasure& m = (*measures)[key(reference.city->buildings()[i].id)];
                 const testing::SurfaceMeasure part = testing::measure(*mesh);
-                m.centroid = (m.centroid * m.area + part.centroid * part.area) / (m.area + part.area);
+                m.centroid =
+                    (m.centroid * m.area + part.centroid * part.area) / (m.area + part.area);
                 m.area += part.area;
             }
         }
@@ -472,8 +479,9 @@ TEST(CityFootprints, PerTileJobsCoverEveryBuildingOnce)
         {
             seen.push_back((*job)->buildings()[i].id);
             // A job builds its buildings from every tile they touch: same mesh as the whole run.
-            const auto in_whole = std::find_if((*whole)->buildings().begin(), (*whole)->buildings().end(),
-                                               [&](const BuildingRef& r) { return r.id == seen.back(); });
+            const auto in_whole =
+                std::find_if((*whole)->buildings().begin(), (*whole)->buildings().end(),
+                             [&](const BuildingRef& r) { return r.id == seen.back(); });
             ASSERT_NE(in_whole, (*whole)->buildings().end());
             Result<BuildingMesh> a = (*job)->load_building(i);
             Result<BuildingMesh> b = (*whole)->load_building(
@@ -489,7 +497,8 @@ TEST(CityFootprints, PerTileJobsCoverEveryBuildingOnce)
 
     // A bbox job takes the buildings whose reference point is inside.
     CityInputSpec spec = fixture.spec;
-    spec.only_bbox = std::array<double, 4>{kOrigin[0] + 0, kOrigin[1] + 0, kOrigin[0] + 33, kOrigin[1] + 30};
+    spec.only_bbox =
+        std::array<double, 4>{kOrigin[0] + 0, kOrigin[1] + 0, kOrigin[0] + 33, kOrigin[1] + 30};
     Result<std::shared_ptr<const City>> box = City::open(spec);
     ASSERT_TRUE(box);
     ASSERT_EQ((*box)->buildings().size(), 2U);
@@ -515,8 +524,8 @@ TEST(CityFootprints, BadFootprintInputsNameTheFile)
 
     std::vector<FootprintFeature> twice = fixture.scene.footprints;
     twice.push_back(twice.front());
-    testing::write_geojson(fixture.dir.path() / "twice.geojson", twice, "urn:ogc:def:crs:EPSG::28992",
-                           {kOrigin[0], kOrigin[1]});
+    testing::write_geojson(fixture.dir.path() / "twice.geojson", twice,
+                           "urn:ogc:def:crs:EPSG::28992", {kOrigin[0], kOrigin[1]});
     fixture.spec.footprints = fixture.dir.path() / "twice.geojson";
     fixture.spec.footprint_id_field = "id";
     Result<std::shared_ptr<const City>> duplicate = City::open(fixture.spec);

@@ -2,19 +2,19 @@
 // test city built from the matching 3dfier model (b_lod_models/delft_3dfier): its LoD1 buildings
 // and terrain, densified, noisy and tiled. Every footprint must get exactly its building.
 
-#include <gtest/gtest.h>
-
 #include <bit>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <random>
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <ogrsf_frmts.h>
 
 #include "citylod/core/io.h"
 #include "citylod/tiler/city.h"
+
 #include "city_fixture.h"
 
 namespace citylod::tiler
@@ -33,7 +33,8 @@ const fs::path kData = fs::path(CITYLOD_SHARED_DATA_DIR);
 
 void densify(const Tri& t, double max_edge, TriList& out, int depth = 0)
 {
-    const double longest = std::max({(t[1] - t[0]).norm(), (t[2] - t[1]).norm(), (t[0] - t[2]).norm()});
+    const double longest =
+        std::max({(t[1] - t[0]).norm(), (t[2] - t[1]).norm(), (t[0] - t[2]).norm()});
     if (longest <= max_edge || depth > 8)
     {
         out.push_back(t);
@@ -76,9 +77,10 @@ DelftCity load_delft()
     std::vector<Vec3d> vertices;
     for (const auto& v : doc["vertices"])
     {
-        vertices.emplace_back(v[0].get<double>() * scale[0].get<double>() + translate[0].get<double>() - kOrigin[0],
-                              v[1].get<double>() * scale[1].get<double>() + translate[1].get<double>() - kOrigin[1],
-                              v[2].get<double>() * scale[2].get<double>() + translate[2].get<double>() - kOrigin[2]);
+        vertices.emplace_back(
+            v[0].get<double>() * scale[0].get<double>() + translate[0].get<double>() - kOrigin[0],
+            v[1].get<double>() * scale[1].get<double>() + translate[1].get<double>() - kOrigin[1],
+            v[2].get<double>() * scale[2].get<double>() + translate[2].get<double>() - kOrigin[2]);
     }
     // The footprints' extent (BGT, see SOURCES.md) with a margin: terrain farther away only costs.
     const double x0 = 84825.872 - kOrigin[0] - 5.0;
@@ -98,7 +100,8 @@ DelftCity load_delft()
         }
         for (const auto& geometry : object["geometry"])
         {
-            const auto surfaces = geometry["type"] == "Solid" ? geometry["boundaries"][0] : geometry["boundaries"];
+            const auto surfaces =
+                geometry["type"] == "Solid" ? geometry["boundaries"][0] : geometry["boundaries"];
             for (const auto& surface : surfaces)
             {
                 const auto& ring = surface[0];
@@ -106,7 +109,8 @@ DelftCity load_delft()
                 {
                     continue;  // 3dfier writes triangles
                 }
-                const Tri t{vertices[ring[0].get<std::size_t>()], vertices[ring[1].get<std::size_t>()],
+                const Tri t{vertices[ring[0].get<std::size_t>()],
+                            vertices[ring[1].get<std::size_t>()],
                             vertices[ring[2].get<std::size_t>()]};
                 const Vec3d n = OpenMesh::cross(t[1] - t[0], t[2] - t[0]);
                 if (building && n[2] < -0.5 * n.norm())

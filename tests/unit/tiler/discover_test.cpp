@@ -1,8 +1,9 @@
 // Finding the tiles of a city input and the finest of their LOD levels.
 
+#include "../../../tiler/src/detail/discover.h"
+
 #include <gtest/gtest.h>
 
-#include "../../../tiler/src/detail/discover.h"
 #include "city_fixture.h"
 
 namespace citylod::tiler

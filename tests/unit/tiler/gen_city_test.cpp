@@ -1,13 +1,14 @@
 // The tiler on the synthetic city exports of citylod::gen (ContextCapture layout, metadata.xml,
 // footprints in GeoJSON and GeoPackage, buildings on 2, 3 and 4 tiles, truth per building).
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <map>
 
+#include <gtest/gtest.h>
+
 #include "citylod/gen/tiled_city.h"
 #include "citylod/tiler/city.h"
+
 #include "city_fixture.h"
 
 namespace citylod::tiler

@@ -1,12 +1,12 @@
 // Georeference sidecars read in one place, checked against each other and the config.
 
-#include <gtest/gtest.h>
+#include "citylod/tiler/georef.h"
 
 #include <cmath>
 
+#include <gtest/gtest.h>
 #include <ogr_spatialref.h>
 
-#include "citylod/tiler/georef.h"
 #include "city_fixture.h"
 
 namespace citylod::tiler
@@ -35,13 +35,15 @@ struct Export
     CityInputSpec spec;
     Export()
     {
-        testing::write_text(dir.path() / "Data" / "Tile_+000_+000" / "Tile_+000_+000.obj", kTriangle);
+        testing::write_text(dir.path() / "Data" / "Tile_+000_+000" / "Tile_+000_+000.obj",
+                            kTriangle);
         spec.input = dir.path();
     }
     void metadata(const std::string& srs, const std::string& origin)
     {
-        std::string xml = "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<ModelMetadata version=\"1\">\n<SRS>" +
-                          srs + "</SRS>\n";
+        std::string xml =
+            "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<ModelMetadata version=\"1\">\n<SRS>" +
+            srs + "</SRS>\n";
         if (!origin.empty())
         {
             xml += "<SRSOrigin>" + origin + "</SRSOrigin>\n";
@@ -210,7 +212,8 @@ TEST(Georef, OpenDroneMapCoordsFile)
     EXPECT_EQ(georef->epsg, 32631);
     EXPECT_EQ(georef->origin, (std::array<double, 3>{594000.0, 5812000.0, 0.0}));
 
-    testing::write_text(dir.path() / "odm_georeferencing" / "coords.txt", "WGS84 UTM 31N\nnot numbers\n");
+    testing::write_text(dir.path() / "odm_georeferencing" / "coords.txt",
+                        "WGS84 UTM 31N\nnot numbers\n");
     Result<GeoReference> bad = resolve_georeference(spec);
     ASSERT_FALSE(bad);
     EXPECT_NE(bad.status.detail.find("coords.txt:2"), std::string::npos);

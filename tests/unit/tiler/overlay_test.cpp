@@ -2,14 +2,15 @@
 // inside their owner, and neighbouring triangles get the same cut points (no crack inside a
 // building).
 
-#include <gtest/gtest.h>
+#include "../../../tiler/src/detail/overlay.h"
 
 #include <cmath>
 #include <random>
 
+#include <gtest/gtest.h>
+
 #include "../../../tiler/src/detail/building_soup.h"
 #include "../../../tiler/src/detail/cells.h"
-#include "../../../tiler/src/detail/overlay.h"
 #include "city_fixture.h"
 
 namespace citylod::tiler
@@ -45,7 +46,8 @@ Scene make_scene(double margin)
     Scene scene;
     scene.polygons.push_back({testing::rectangle(2, 2, 8, 7)});
     scene.polygons.push_back({testing::rectangle(8, 2, 13, 7)});
-    scene.polygons.push_back({Polygon2{{2, 10}, {9, 10}, {9, 12.5}, {4.5, 12.5}, {4.5, 17}, {2, 17}}});
+    scene.polygons.push_back(
+        {Polygon2{{2, 10}, {9, 10}, {9, 12.5}, {4.5, 12.5}, {4.5, 17}, {2, 17}}});
     scene.polygons.push_back({testing::rotated_rectangle(16, 14, 7, 7, 27.0),
                               testing::rotated_rectangle(16, 14, 2.5, 2.5, 27.0)});
     std::vector<Cell> cells;
@@ -75,7 +77,8 @@ Scene make_scene(double margin)
             Cell cell;
             cell.building = static_cast<std::int32_t>(b);
             cell.priority = 1;
-            cell.rings.push_back(ring_of(testing::rectangle(x0 - margin, y0 - margin, x1 + margin, y1 + margin)));
+            cell.rings.push_back(
+                ring_of(testing::rectangle(x0 - margin, y0 - margin, x1 + margin, y1 + margin)));
             cells.push_back(cell);
         }
     }
@@ -169,7 +172,8 @@ TEST(Overlay, PiecesPartitionTheTriangleAndLieInsideTheirOwner)
                 if (piece.owner >= 0)
                 {
                     const auto& rings = scene.polygons[static_cast<std::size_t>(piece.owner)];
-                    EXPECT_TRUE(inside(rings, p[0], p[1]) || outline_distance(rings, p[0], p[1]) <= 1e-3)
+                    EXPECT_TRUE(inside(rings, p[0], p[1]) ||
+                                outline_distance(rings, p[0], p[1]) <= 1e-3)
                         << "piece corner outside its owner " << piece.owner;
                 }
                 else
@@ -177,7 +181,8 @@ TEST(Overlay, PiecesPartitionTheTriangleAndLieInsideTheirOwner)
                     for (const auto& rings : scene.polygons)
                     {
                         // Remainder pieces reach outlines, never the inside of a footprint.
-                        EXPECT_FALSE(inside(rings, p[0], p[1]) && outline_distance(rings, p[0], p[1]) > 1e-6);
+                        EXPECT_FALSE(inside(rings, p[0], p[1]) &&
+                                     outline_distance(rings, p[0], p[1]) > 1e-6);
                     }
                 }
             }
@@ -216,7 +221,8 @@ TEST(Overlay, NeighbouringTrianglesShareTheirCutPoints)
             }
         }
         // A vertical wall across the scene (crossing outlines and the shared edge at x = 8).
-        testing::add_grid(surface, Vec3d(1.3, 4.4, 0.5), Vec3d(15.0, 1.1, 0.0), Vec3d(0, 0, 4.0), 30, 8);
+        testing::add_grid(surface, Vec3d(1.3, 4.4, 0.5), Vec3d(15.0, 1.1, 0.0), Vec3d(0, 0, 4.0),
+                          30, 8);
 
         const std::size_t owners = scene.polygons.size() + 1;
         std::vector<detail::BuildingSoup> soups(owners);
@@ -256,13 +262,16 @@ TEST(Overlay, NeighbouringTrianglesShareTheirCutPoints)
                 const Vec3d p = mesh.point(v) + mesh_origin(mesh);
                 const bool on_outline = outline_distance(rings, p[0], p[1]) <= 1e-3;
                 // With a margin the building reaches out to its buffer (a box here).
-                const bool on_wall_edge = std::abs(p[2] - 0.5) < 1e-9 || std::abs(p[2] - 4.5) < 1e-9;
-                const bool on_terrain_edge = std::abs(p[0] + 0.5) < 1e-9 || std::abs(p[0] - 20.5) < 1e-9 ||
-                                             std::abs(p[1] + 0.5) < 1e-9 || std::abs(p[1] - 20.5) < 1e-9;
+                const bool on_wall_edge =
+                    std::abs(p[2] - 0.5) < 1e-9 || std::abs(p[2] - 4.5) < 1e-9;
+                const bool on_terrain_edge =
+                    std::abs(p[0] + 0.5) < 1e-9 || std::abs(p[0] - 20.5) < 1e-9 ||
+                    std::abs(p[1] + 0.5) < 1e-9 || std::abs(p[1] - 20.5) < 1e-9;
                 if (margin == 0.0)
                 {
                     EXPECT_TRUE(on_outline || on_wall_edge || on_terrain_edge)
-                        << "crack inside building " << (o - 1) << " at " << p[0] << "," << p[1] << "," << p[2];
+                        << "crack inside building " << (o - 1) << " at " << p[0] << "," << p[1]
+                        << "," << p[2];
                 }
             }
         }

@@ -1,11 +1,11 @@
 // The terrain of the ground split: a morphological opening of the lowest points, which removes
 // what is narrower than the window and keeps the slope of the ground.
 
-#include <gtest/gtest.h>
+#include "../../../tiler/src/detail/terrain.h"
 
 #include <limits>
 
-#include "../../../tiler/src/detail/terrain.h"
+#include <gtest/gtest.h>
 
 namespace citylod::tiler
 {

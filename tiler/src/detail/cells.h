@@ -41,8 +41,8 @@ struct Ring
 struct Cell
 {
     std::int32_t building = -1;
-    std::int32_t priority = 0;  //!< 0 footprint, 1 buffer
-    std::vector<Ring> rings;    //!< outer rings and holes of a (multi)polygon, even-odd rule
+    std::int32_t priority = 0;     //!< 0 footprint, 1 buffer
+    std::vector<Ring> rings;       //!< outer rings and holes of a (multi)polygon, even-odd rule
     std::array<double, 4> bbox{};  //!< minx, miny, maxx, maxy
 };
 

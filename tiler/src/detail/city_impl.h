@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "citylod/tiler/city.h"
+
 #include "building_soup.h"
 #include "cells.h"
 #include "footprints.h"

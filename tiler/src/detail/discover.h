@@ -13,7 +13,7 @@ namespace citylod::tiler::detail
 struct DiscoveredTile
 {
     std::string name;
-    std::filesystem::path mesh_path;  //!< the finest level
+    std::filesystem::path mesh_path;            //!< the finest level
     std::vector<std::filesystem::path> levels;  //!< every level found, finest first
 };
 
@@ -29,10 +29,10 @@ struct DiscoveredInput
 
 //! A mesh file is one tile named after its stem. A folder's tiles are the mesh files (any format
 //! core reads) directly in it or in its Data/ subfolder, and in their immediate subfolders whose
-//! file stems are the subfolder's name (ContextCapture / DJI Terra: Tile_+000_+001/Tile_+000_+001.obj).
-//! Files "<tile>_L<n>.<ext>" are LOD levels of <tile>; the finest is the file without a level
-//! suffix, else the highest level n. \return io_error / unknown_format naming the path when the
-//! input is missing, not a mesh, or holds no tile.
+//! file stems are the subfolder's name (ContextCapture / DJI Terra:
+//! Tile_+000_+001/Tile_+000_+001.obj). Files "<tile>_L<n>.<ext>" are LOD levels of <tile>; the
+//! finest is the file without a level suffix, else the highest level n. \return io_error /
+//! unknown_format naming the path when the input is missing, not a mesh, or holds no tile.
 [[nodiscard]] Result<DiscoveredInput> discover_input(const std::filesystem::path& input);
 
 //! Splits "<name>_L<digits>" into name and level; false (name = stem) when there is no suffix.

@@ -11,6 +11,7 @@
 
 #include "citylod/core/status.h"
 #include "citylod/tiler/city.h"
+
 #include "cells.h"
 
 namespace citylod::tiler::detail

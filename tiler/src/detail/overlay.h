@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "citylod/core/mesh.h"
+
 #include "cells.h"
 
 namespace citylod::tiler::detail

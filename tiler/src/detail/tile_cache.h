@@ -26,7 +26,8 @@ public:
 
     TileCache(std::size_t budget_bytes, Loader loader, Sizer sizer)
         : budget_(budget_bytes), loader_(std::move(loader)), sizer_(std::move(sizer))
-    {}
+    {
+    }
 
     [[nodiscard]] Result<Pointer> get(std::size_t tile) const
     {

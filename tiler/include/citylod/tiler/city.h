@@ -88,7 +88,7 @@ struct CityInputSpec
     //! Memory for decoded tiles kept between load calls (least recently used are dropped).
     std::size_t tile_cache_bytes = std::size_t{512} << 20U;
 
-    std::vector<std::string> only_tiles;              //!< per-tile jobs: tiles whose buildings to list
+    std::vector<std::string> only_tiles;  //!< per-tile jobs: tiles whose buildings to list
     std::optional<std::array<double, 4>> only_bbox;  //!< minx,miny,maxx,maxy in the run CRS
 };
 

@@ -32,9 +32,12 @@ struct CityJsonOptions
     std::vector<std::string> building_ids;  //!< only these buildings (empty: all)
     std::size_t max_buildings = 0;          //!< 0 = no limit; buildings are taken in id order
     double coplanar_angle_deg = 1.0;        //!< adjacent surfaces closer than this may merge ...
-    double coplanar_distance_m = 0.02;  //!< ... if each one's corners are this close to the other
+    double coplanar_distance_m = 0.005;  //!< ... if each one's corners are this close to the other
     double conforming_tolerance_m = 0.002;  //!< corners this close to an edge are inserted into it
-    double max_snap_m = 0.05;               //!< largest move of a vertex along one direction
+    //! Largest move of a vertex along one direction: a few times the data's millimetre rounding.
+    //! Larger moves would be along nearly parallel planes and can fold narrow walls (3dfier has
+    //! walls 1 cm wide).
+    double max_snap_m = 0.005;
 };
 
 [[nodiscard]] Status validate(const CityJsonOptions& options);
