@@ -1,6 +1,7 @@
 // The run-configuration parser (config/load.h) on arbitrary bytes. An input starting with '/' holds
-// a `--set POINTER=VALUE` override on its first line and the JSON document after it; any other input
-// is the document alone. On success the complete document (to_json) must parse back to itself.
+// a `--set POINTER=VALUE` override on its first line and the JSON document after it; any other
+// input is the document alone. On success the complete document (to_json) must parse back to
+// itself.
 
 #include <cstddef>
 #include <cstdint>

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
-
 #include <unistd.h>
 
 #include "citylod/tiler/georef.h"

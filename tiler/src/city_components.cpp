@@ -97,7 +97,8 @@ Status CityImpl::index_components()
             {
                 if (list[m].tile == t && list[m].vertex == vertex)
                 {
-                    members[cluster][m] = MemberInfo{vertex_component[vertex], d.vertex_mixed[vertex] != 0};
+                    members[cluster][m] =
+                        MemberInfo{vertex_component[vertex], d.vertex_mixed[vertex] != 0};
                 }
             }
         }
@@ -114,8 +115,8 @@ Status CityImpl::index_components()
             {
                 continue;
             }
-            const std::size_t node =
-                node_offset[weld_.clusters[c][m].tile] + static_cast<std::size_t>(members[c][m].component);
+            const std::size_t node = node_offset[weld_.clusters[c][m].tile] +
+                                     static_cast<std::size_t>(members[c][m].component);
             if (first == std::numeric_limits<std::size_t>::max())
             {
                 first = node;
@@ -166,9 +167,12 @@ Status CityImpl::index_components()
               {
                   const Box3& p = groups[a].box;
                   const Box3& q = groups[b].box;
-                  if (p[0] != q[0]) return p[0] < q[0];
-                  if (p[1] != q[1]) return p[1] < q[1];
-                  if (p[2] != q[2]) return p[2] < q[2];
+                  if (p[0] != q[0])
+                      return p[0] < q[0];
+                  if (p[1] != q[1])
+                      return p[1] < q[1];
+                  if (p[2] != q[2])
+                      return p[2] < q[2];
                   return groups[a].area > groups[b].area;
               });
     int width = 4;
@@ -220,12 +224,10 @@ Status CityImpl::index_components()
     }
     if (clutter > 0)
     {
-        warnings_.push_back(spec_.input.string() + ": " + std::to_string(clutter) +
-                            " components smaller than " + std::to_string(clutter_area_) +
-                            " m2 taken as clutter (" +
-                            (spec_.keep_small_components ? "kept in the tile remainders"
-                                                         : "dropped") +
-                            ")");
+        warnings_.push_back(
+            spec_.input.string() + ": " + std::to_string(clutter) + " components smaller than " +
+            std::to_string(clutter_area_) + " m2 taken as clutter (" +
+            (spec_.keep_small_components ? "kept in the tile remainders" : "dropped") + ")");
     }
     cluster_shared_.assign(weld_.clusters.size(), 0);
     for (std::size_t c = 0; c < weld_.clusters.size(); ++c)
@@ -235,9 +237,9 @@ Status CityImpl::index_components()
         {
             const MemberInfo& info = members[c][m];
             const std::int32_t o =
-                info.component < 0
-                    ? -1
-                    : component_building_[weld_.clusters[c][m].tile][static_cast<std::size_t>(info.component)];
+                info.component < 0 ? -1
+                                   : component_building_[weld_.clusters[c][m].tile]
+                                                        [static_cast<std::size_t>(info.component)];
             if (info.mixed || (owner != std::numeric_limits<std::int32_t>::min() && o != owner))
             {
                 cluster_shared_[c] = 1;
@@ -278,7 +280,8 @@ Result<BuildingMesh> CityImpl::load_component_building(const BuildingEntry& entr
                     if (!shared)
                     {
                         const std::int64_t cluster = seam_cluster(weld_, t, v);
-                        shared = cluster >= 0 && cluster_shared_[static_cast<std::size_t>(cluster)] != 0;
+                        shared =
+                            cluster >= 0 && cluster_shared_[static_cast<std::size_t>(cluster)] != 0;
                     }
                     if (shared)
                     {

@@ -1,11 +1,12 @@
 // The `components` split over tiled exports: buildings cut by tile borders come out whole (one
 // connected piece, no face duplicated or lost), whatever the tiling.
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 
+#include <gtest/gtest.h>
+
 #include "citylod/tiler/city.h"
+
 #include "city_fixture.h"
 
 namespace citylod::tiler
@@ -21,10 +22,10 @@ constexpr std::array<double, 3> kOrigin{84000.0, 447000.0, 0.0};
 TriList straddling_city()
 {
     TriList city;
-    testing::add_gable_building(city, 3, 23, 9, 29, 5, 2, 0.5);     // inside tile (0, 1)
-    testing::add_gable_building(city, 14, 3, 26, 11, 6, 3, 0.5);    // x = 20: 2 tiles
-    testing::add_gable_building(city, 35, 3, 67, 11, 7, 2, 0.5);    // x = 40, 60: 3 tiles
-    testing::add_gable_building(city, 13, 33, 27, 47, 8, 3, 0.5);   // (20, 40): 4 tiles
+    testing::add_gable_building(city, 3, 23, 9, 29, 5, 2, 0.5);    // inside tile (0, 1)
+    testing::add_gable_building(city, 14, 3, 26, 11, 6, 3, 0.5);   // x = 20: 2 tiles
+    testing::add_gable_building(city, 35, 3, 67, 11, 7, 2, 0.5);   // x = 40, 60: 3 tiles
+    testing::add_gable_building(city, 13, 33, 27, 47, 8, 3, 0.5);  // (20, 40): 4 tiles
     return city;
 }
 
@@ -187,7 +188,8 @@ TEST(CityComponents, GroundSplitSeparatesBuildingsJoinedByTheTerrain)
     TriList city = straddling_city();
     // Ground on the same lattice as the walls (0.5 m) with holes under the buildings, so walls
     // meet it edge to edge: the whole city is one surface until the ground is split off.
-    const std::vector<std::array<double, 4>> holes{{3, 23, 9, 29}, {14, 3, 26, 11}, {35, 3, 67, 11}, {13, 33, 27, 47}};
+    const std::vector<std::array<double, 4>> holes{
+        {3, 23, 9, 29}, {14, 3, 26, 11}, {35, 3, 67, 11}, {13, 33, 27, 47}};
     double ground = 0.0;
     for (int j = 0; j < 112; ++j)
     {
@@ -195,8 +197,9 @@ TEST(CityComponents, GroundSplitSeparatesBuildingsJoinedByTheTerrain)
         {
             const double x = -4 + 0.5 * i;
             const double y = -4 + 0.5 * j;
-            const bool under = std::any_of(holes.begin(), holes.end(), [&](const auto& h)
-                                           { return x >= h[0] && x < h[2] && y >= h[1] && y < h[3]; });
+            const bool under = std::any_of(
+                holes.begin(), holes.end(),
+                [&](const auto& h) { return x >= h[0] && x < h[2] && y >= h[1] && y < h[3]; });
             if (!under)
             {
                 testing::add_grid(city, Vec3d(x, y, 0), Vec3d(0.5, 0, 0), Vec3d(0, 0.5, 0), 1, 1);
