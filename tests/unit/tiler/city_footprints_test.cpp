@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <thread>
 
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include <ogrsf_frmts.h>
 
 #include "citylod/tiler/city.h"
+#include "citylod/tiler/georef.h"
 
 #include "city_fixture.h"
 
@@ -461,6 +463,100 @@ TEST(CityFootprints, FootprintsInAnotherCrsAndFormatAreReprojected)
             EXPECT_NEAR((a.centroid - b.centroid).norm(), 0.0, exact ? 1e-7 : 1e-3) << id;
         }
     }
+}
+
+TEST(CityFootprints, EnuExportWithWgs84Footprints)
+{
+    // The same scene in an ENU frame: footprints in WGS84, mapped through the tangent plane.
+    Fixture reference;
+    reference.spec.footprint_margin_m = 0.05;
+    const SplitRun expected = run(reference.spec);
+    ASSERT_TRUE(expected.city);
+
+    testing::ScratchDir dir;
+    (void)testing::write_tiles(reference.scene.surface, dir.path() / "export", {});
+    testing::write_metadata(dir.path() / "export", "ENU:52.0,4.36", nullptr);
+    GeoReference enu;
+    enu.crs = "ENU:52.0,4.36";
+    enu.enu = true;
+    enu.enu_lat_deg = 52.0;
+    enu.enu_lon_deg = 4.36;
+    Result<Wgs84Converter> converter = Wgs84Converter::create(enu);
+    ASSERT_TRUE(converter);
+    std::vector<FootprintFeature> lonlat = reference.scene.footprints;
+    for (FootprintFeature& f : lonlat)
+    {
+        for (auto& p : f.outer)
+        {
+            const auto ll = converter->to_wgs84({p[0], p[1], 0.0});
+            ASSERT_TRUE(ll);
+            p = {(*ll)[0], (*ll)[1]};
+        }
+        for (Polygon2& hole : f.holes)
+        {
+            for (auto& p : hole)
+            {
+                const auto ll = converter->to_wgs84({p[0], p[1], 0.0});
+                ASSERT_TRUE(ll);
+                p = {(*ll)[0], (*ll)[1]};
+            }
+        }
+    }
+    testing::write_geojson(dir.path() / "wgs84.geojson", lonlat, "");
+    CityInputSpec spec = reference.spec;
+    spec.input = dir.path() / "export";
+    spec.footprints = dir.path() / "wgs84.geojson";
+    const SplitRun got = run(spec);
+    ASSERT_TRUE(got.city);
+    EXPECT_TRUE(got.city->georeference().enu);
+    ASSERT_EQ(got.buildings.size(), expected.buildings.size());
+    for (std::size_t i = 0; i < got.buildings.size(); ++i)
+    {
+        const std::string& id = got.city->buildings()[i].id;
+        EXPECT_EQ(id, expected.city->buildings()[i].id);
+        if (id == "a-west" || id == "b-east")
+        {
+            continue;  // their party wall may change hands (see above)
+        }
+        const double a = testing::measure(got.buildings[i].mesh).area;
+        const double b = testing::measure(expected.buildings[i].mesh).area;
+        EXPECT_NEAR(a, b, 1e-4 * b) << id;
+    }
+}
+
+TEST(CityFootprints, ConcurrentLoadsGiveTheSameMeshes)
+{
+    Fixture fixture;
+    fixture.spec.tile_cache_bytes = 1;  // every load decodes its tiles again, concurrently
+    Result<std::shared_ptr<const City>> opened = City::open(fixture.spec);
+    ASSERT_TRUE(opened);
+    const City& city = **opened;
+    std::vector<std::size_t> sequential;
+    for (std::size_t i = 0; i < city.buildings().size(); ++i)
+    {
+        Result<BuildingMesh> mesh = city.load_building(i);
+        ASSERT_TRUE(mesh);
+        sequential.push_back(mesh->mesh.n_faces());
+    }
+    std::vector<std::size_t> parallel(sequential.size(), 0);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 3; ++t)
+    {
+        threads.emplace_back(
+            [&, t]
+            {
+                for (std::size_t i = static_cast<std::size_t>(t); i < parallel.size(); i += 3)
+                {
+                    Result<BuildingMesh> mesh = city.load_building(i);
+                    parallel[i] = mesh ? mesh->mesh.n_faces() : 0;
+                }
+            });
+    }
+    for (std::thread& thread : threads)
+    {
+        thread.join();
+    }
+    EXPECT_EQ(parallel, sequential);
 }
 
 TEST(CityFootprints, PerTileJobsCoverEveryBuildingOnce)

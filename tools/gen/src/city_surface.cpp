@@ -122,57 +122,61 @@ Result<CitySurface> assemble_city(const std::vector<CityBuilding>& buildings, co
         points3.emplace_back(p[0], p[1], flat ? ground_z : terrain_height(corners, p[0], p[1]));
     }
     points3.insert(points3.end(), corners.begin(), corners.end());
-    if (!polygon_is_valid(rings))
+    // Touching or overlapping footprints (row houses) make the holes invalid: the ground is then
+    // the extent minus their union, its corners the footprints' own except where the union made
+    // new ones (those take the nearest footprint height).
+    std::vector<std::array<std::uint32_t, 3>> triangles;
+    if (polygon_is_valid(rings))
     {
-        // Touching footprints (row houses): the ground's holes are their union. Its corners are
-        // the footprints' own; a corner the union makes takes the nearest footprint height.
-        std::vector<Ring2> holes(rings.begin() + 1, rings.end());
-        auto merged = union_outlines(holes, "city ground");
-        if (!merged)
+        auto direct = constrained_triangulation(rings, "city ground");
+        if (!direct)
         {
-            return Status::error(Errc::bad_params, "buildings: " + merged.status.detail);
+            return Status::error(Errc::bad_params, "buildings: " + direct.status.detail);
         }
-        std::map<Point2, double> height;
-        for (const Vec3d& p : corners)
+        triangles = std::move(*direct);
+    }
+    else
+    {
+        const std::vector<Ring2> holes(rings.begin() + 1, rings.end());
+        auto pieces = triangulate_difference(rings[0], holes, "city ground");
+        if (!pieces)
         {
-            height.emplace(Point2{p[0], p[1]}, p[2]);
+            return Status::error(Errc::bad_params, "buildings: " + pieces.status.detail);
         }
-        rings.resize(1);
-        points3.resize(4);
-        for (const Ring2& ring : *merged)
+        std::map<Point2, std::uint32_t> index_of;
+        for (std::size_t k = 0; k < points3.size(); ++k)
         {
-            for (const Point2& p : ring)
+            index_of.emplace(Point2{points3[k][0], points3[k][1]}, static_cast<std::uint32_t>(k));
+        }
+        for (const auto& piece : *pieces)
+        {
+            std::array<std::uint32_t, 3> tri{};
+            for (std::size_t k = 0; k < 3; ++k)
             {
-                const auto it = height.find(p);
-                double z = ground_z;
-                if (it != height.end())
+                const Point2& p = piece[k];
+                const auto it = index_of.find(p);
+                if (it != index_of.end())
                 {
-                    z = it->second;
+                    tri[k] = it->second;
+                    continue;
                 }
-                else
+                double z = ground_z;
+                double best = std::numeric_limits<double>::max();
+                for (const Vec3d& c : corners)
                 {
-                    double best = std::numeric_limits<double>::max();
-                    for (const Vec3d& c : corners)
+                    const double d = std::hypot(c[0] - p[0], c[1] - p[1]);
+                    if (d < best)
                     {
-                        const double d = std::hypot(c[0] - p[0], c[1] - p[1]);
-                        if (d < best)
-                        {
-                            best = d;
-                            z = c[2];
-                        }
+                        best = d;
+                        z = c[2];
                     }
                 }
+                tri[k] = static_cast<std::uint32_t>(points3.size());
+                index_of.emplace(p, tri[k]);
                 points3.emplace_back(p[0], p[1], z);
             }
-            rings.push_back(ring);
+            triangles.push_back(tri);
         }
-    }
-    auto triangles = constrained_triangulation(rings, "city ground");
-    if (!triangles)
-    {
-        return Status::error(Errc::bad_params,
-                             "buildings: footprints overlap, touch or leave the extent (" +
-                                 triangles.status.detail + ")");
     }
     const double ground_edge =
         spec.ground_edge_length_m > 0.0 ? spec.ground_edge_length_m : spec.edge_length_m;
@@ -185,7 +189,7 @@ Result<CitySurface> assemble_city(const std::vector<CityBuilding>& buildings, co
         model.planes.push_back(Plane{up, -ground_z});
         model.surface_edge_length.back() = ground_edge;
     }
-    for (const auto& t : *triangles)
+    for (const auto& t : triangles)
     {
         int surface = ground_surface;
         if (!flat)

@@ -205,4 +205,59 @@ Result<std::vector<Ring2>> union_outlines(const std::vector<Ring2>& rings, const
     return out;
 }
 
+Result<std::vector<std::array<Point2, 3>>> triangulate_difference(const Ring2& outer,
+                                                                  const std::vector<Ring2>& holes,
+                                                                  const std::string& what)
+{
+    const Context context;
+    std::vector<GEOSGeometry*> parts;
+    for (const Ring2& ring : holes)
+    {
+        if (ring.size() >= 3)
+        {
+            parts.push_back(make_polygon(context.get(), {ring}).release());
+        }
+    }
+    const Geometry collection(
+        GEOSGeom_createCollection_r(context.get(), GEOS_GEOMETRYCOLLECTION, parts.data(),
+                                    static_cast<unsigned>(parts.size())),
+        GeometryDeleter{context.get()});
+    const Geometry merged(GEOSUnaryUnion_r(context.get(), collection.get()),
+                          GeometryDeleter{context.get()});
+    const Geometry shell = make_polygon(context.get(), {outer});
+    if (!merged || !shell)
+    {
+        return Status::error(Errc::parse_error, what + ": footprint union failed");
+    }
+    const Geometry ground(GEOSDifference_r(context.get(), shell.get(), merged.get()),
+                          GeometryDeleter{context.get()});
+    if (!ground)
+    {
+        return Status::error(Errc::parse_error, what + ": ground difference failed");
+    }
+    const Geometry triangles(GEOSConstrainedDelaunayTriangulation_r(context.get(), ground.get()),
+                             GeometryDeleter{context.get()});
+    if (!triangles)
+    {
+        return Status::error(Errc::parse_error, what + ": triangulation failed");
+    }
+    std::vector<std::array<Point2, 3>> out;
+    const int count = GEOSGetNumGeometries_r(context.get(), triangles.get());
+    for (int t = 0; t < count; ++t)
+    {
+        const GEOSGeometry* triangle = GEOSGetGeometryN_r(context.get(), triangles.get(), t);
+        Ring2 corners = ring_points(context.get(), GEOSGetExteriorRing_r(context.get(), triangle));
+        if (corners.size() != 3)
+        {
+            return Status::error(Errc::parse_error, what + ": triangulation gave a non-triangle");
+        }
+        if (signed_area(corners) < 0.0)
+        {
+            std::swap(corners[1], corners[2]);
+        }
+        out.push_back({corners[0], corners[1], corners[2]});
+    }
+    return out;
+}
+
 }  // namespace citylod::gen::detail

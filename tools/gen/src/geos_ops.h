@@ -26,6 +26,12 @@ using Ring2 = std::vector<Point2>;  // no repeated closing point
 [[nodiscard]] Result<std::vector<Ring2>> union_outlines(const std::vector<Ring2>& rings,
                                                         const std::string& what);
 
+// Triangulates \p outer minus the union of \p holes (which may touch or overlap) with GEOS:
+// constrained Delaunay triangles as corner coordinates, counter-clockwise. Corners are input
+// corners except where the union made new ones.
+[[nodiscard]] Result<std::vector<std::array<Point2, 3>>> triangulate_difference(
+    const Ring2& outer, const std::vector<Ring2>& holes, const std::string& what);
+
 // Is the polygon rings[0] with holes rings[1..] valid (OGC simple features)?
 [[nodiscard]] bool polygon_is_valid(const std::vector<Ring2>& rings);
 
