@@ -461,5 +461,70 @@ TEST(TiledCity, LargerCityHasNoDegenerateFaces)
     }
 }
 
+// The Delft LoD1 block at its real place: the buildings' ids are the BGT footprints' gml_id, and
+// the footprints the export writes (the walls' lower borders) cover the real ones.
+TEST(TiledCity, DelftAtItsRealPositionsMatchesTheRealFootprints)
+{
+    const std::filesystem::path data(CITYLOD_SHARED_DATA_DIR);
+    const auto model = data / "b_lod_models/delft_3dfier/delft.json";
+    const auto bgt = data / "c_footprints/delft_bgt/bgt_pand_delft.geojson";
+    if (!std::filesystem::exists(model) || !std::filesystem::exists(bgt))
+    {
+        GTEST_SKIP() << "shared data not present";
+    }
+    testing::TempDir dir;
+    TiledCitySpec spec;
+    spec.source = CitySource::cityjson;
+    spec.cityjson = model;
+    spec.keep_positions = true;
+    spec.tiles_x = 2;
+    spec.tiles_y = 2;
+    spec.edge_length_m = 3.0;
+    spec.ground_edge_length_m = 8.0;
+    spec.write_geopackage = false;
+    auto truth = write_tiled_city(spec, dir.path());
+    ASSERT_TRUE(truth.ok()) << truth.status.detail;
+    ASSERT_EQ(truth->buildings.size(), 160U);
+    std::map<std::string, double> ours;
+    for (const CityBuildingTruth& b : truth->buildings)
+    {
+        double area = 0.0;
+        for (const auto& ring : b.footprint)
+        {
+            for (std::size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++)
+            {
+                area += 0.5 * (ring[j][0] * ring[i][1] - ring[i][0] * ring[j][1]);
+            }
+        }
+        ours[b.id] = area;
+    }
+    GDALAllRegister();
+    GDALDataset* dataset =
+        GDALDataset::Open(bgt.string().c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY);
+    ASSERT_NE(dataset, nullptr);
+    std::size_t matched = 0;
+    std::size_t close = 0;
+    for (auto& feature : *dataset->GetLayer(0))
+    {
+        const auto it = ours.find(feature->GetFieldAsString("gml_id"));
+        if (it == ours.end())
+        {
+            continue;
+        }
+        ++matched;
+        const double real = feature->GetGeometryRef()->toPolygon()->get_Area();
+        close += std::abs(it->second - real) <= 0.01 * real ? 1U : 0U;
+    }
+    GDALClose(dataset);
+    EXPECT_EQ(matched, 160U);
+    EXPECT_GE(close, 152U) << "footprint areas within 1% of the BGT polygons";
+    double area = 0.0;
+    for (const CityTileTruth& tile : truth->tiles)
+    {
+        area += obj_area(read_obj(dir.path() / tile.mesh_path));
+    }
+    EXPECT_NEAR(area, truth->total_area_m2, 1e-6 * truth->total_area_m2);
+}
+
 }  // namespace
 }  // namespace citylod::gen

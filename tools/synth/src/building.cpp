@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include <OpenMesh/Core/System/omstream.hh>
+
 #include "citylod/core/polygon.h"
 #include "citylod/synth/model.h"
 
@@ -86,6 +88,9 @@ Mesh densify(const IndexedModel& indexed, const PolygonModel& model, const Densi
     {
         handles.push_back(mesh.add_vertex(p));
     }
+    // OpenMesh reports every refused face on its error stream; refusals are expected with real
+    // data and counted in DenseModel::detached_triangles instead.
+    omerr().disable();
     for (std::size_t t = 0; t < indexed.triangles.size(); ++t)
     {
         const auto& tri = indexed.triangles[t];
@@ -100,6 +105,7 @@ Mesh densify(const IndexedModel& indexed, const PolygonModel& model, const Densi
         }
         mesh.property(polygon_of, f) = indexed.triangle_polygon[t];
     }
+    omerr().enable();
     if (options.target_vertices > 0 && mesh.n_vertices() > options.target_vertices)
     {
         throw std::invalid_argument("vertex target below the coarse model's vertex count");
