@@ -51,7 +51,7 @@ known_failure() {
 }
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
-export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:suppressions=$PWD/tests/sanitizers/ubsan.supp}
 failed=()
 mkdir -p "$build/fuzz-work"
 for target in "${targets[@]}"; do
@@ -79,23 +79,32 @@ for target in "${targets[@]}"; do
     runs=$(grep -oE '^#[0-9]+' "$log" | tail -1 | tr -d '#')
     coverage=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+' || true)
     problems=()
-    [ $status -ne 0 ] && problems+=("libFuzzer exited with $status")
+    mapfile -t saved < <(find "$artifacts" -type f -newer "$marker" | sort)
+    # In fork mode libFuzzer exits non-zero after any (even ignored) failure: those are classified
+    # below; a non-zero exit without a saved input is a problem of its own.
+    [ $status -ne 0 ] && [ ${#saved[@]} -eq 0 ] && problems+=("libFuzzer exited with $status")
 
     # Classify the inputs this run saved: crashes by their replayed message, the rest always fatal.
     known=0
-    while IFS= read -r artifact; do
+    declare -A known_reasons=()
+    for artifact in "${saved[@]}"; do
         replay=$("$binary" "$artifact" 2>&1 || true)
         case "$(basename "$artifact")" in
             crash-*)
                 if reason=$(known_failure "$target" "$replay"); then
                     known=$((known + 1))
-                    echo "fuzz: $target: known failure: $reason: $artifact"
+                    known_reasons[$reason]=$(( ${known_reasons[$reason]:-0} + 1 ))
                     continue
                 fi
                 ;;
         esac
         problems+=("$(grep -m1 -E 'invariant violated|ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error' <<<"$replay" || echo "failure") ($artifact)")
-    done < <(find "$artifacts" -type f -newer "$marker" | sort)
+    done
+
+    for reason in "${!known_reasons[@]}"; do
+        echo "fuzz: $target: known failure, ${known_reasons[$reason]} inputs: $reason"
+    done
+    unset known_reasons
 
     mapfile -t fixtures < <(regressions_for "$target")
     if [ ${#fixtures[@]} -gt 0 ] && ! "$binary" "${fixtures[@]}" >>"$log" 2>&1; then

@@ -1,5 +1,7 @@
 #include "citylod/core/status.h"
 
+#include <algorithm>
+
 namespace citylod
 {
 
@@ -29,6 +31,51 @@ const char* to_string(Errc code)
             return "cancelled";
     }
     return "unknown";
+}
+
+}  // namespace citylod
+
+namespace citylod
+{
+
+std::string one_line(std::string text)
+{
+    const auto is_control = [](char c)
+    { return static_cast<unsigned char>(c) < 0x20 || c == '\x7f'; };
+    if (std::none_of(text.begin(), text.end(), is_control))
+    {
+        return text;
+    }
+    std::string out;
+    out.reserve(text.size() + 8);
+    for (char c : text)
+    {
+        if (!is_control(c))
+        {
+            out += c;
+        }
+        else if (c == '\n')
+        {
+            out += "\\n";
+        }
+        else if (c == '\r')
+        {
+            out += "\\r";
+        }
+        else if (c == '\t')
+        {
+            out += "\\t";
+        }
+        else
+        {
+            constexpr const char* kHex = "0123456789abcdef";
+            const auto u = static_cast<unsigned char>(c);
+            out += "\\x";
+            out += kHex[u >> 4U];
+            out += kHex[u & 0xFU];
+        }
+    }
+    return out;
 }
 
 }  // namespace citylod

@@ -160,6 +160,13 @@ Result<GeoReference> resolve_georeference(const CityInputSpec& spec,
     {
         georef.crs_wkt = detail::to_wkt(*crs->srs);
         georef.epsg = detail::epsg_code(*crs->srs);
+        // OSR parses some malformed WKT it then cannot write back; outputs need the WKT.
+        if (georef.crs_wkt.empty())
+        {
+            const fs::path blamed = crs_claim->file.empty() ? fs::path("config") : crs_claim->file;
+            return Status::error(Errc::bad_params, blamed.string() + ": the CRS '" + crs->text +
+                                                       "' cannot be written as WKT2");
+        }
     }
     return georef;
 }

@@ -112,11 +112,43 @@ public:
         {
             return false;
         }
+        if (left_face && right_face && closes_a_tetrahedron(mesh, v0, v1, vl, vr))
+        {
+            return false;
+        }
         return !(left_face && right_face && is_border_vertex(mesh, v0) &&
                  is_border_vertex(mesh, v1));
     }
 
 private:
+    //! The edge vl-vr lies in the links of both ends when its two faces are (vl, vr, v0) and
+    //! (vl, vr, v1): a tetrahedron, or a tetrahedral cap on a larger mesh. The shared-vertex test
+    //! does not see this edge part of the link condition, and the collapse would leave two
+    //! back-to-back faces (found by fuzzing).
+    static bool closes_a_tetrahedron(const Mesh& mesh, VertexHandle v0, VertexHandle v1,
+                                     VertexHandle vl, VertexHandle vr)
+    {
+        bool closes = false;
+        for_each_outgoing(
+            mesh, vl,
+            [&](HalfedgeHandle g)
+            {
+                if (closes || mesh.to_vertex_handle(g) != vr)
+                {
+                    return;
+                }
+                const HalfedgeHandle back = mesh.opposite_halfedge_handle(g);
+                if (!mesh.face_handle(g).is_valid() || !mesh.face_handle(back).is_valid())
+                {
+                    return;
+                }
+                const VertexHandle a = mesh.to_vertex_handle(mesh.next_halfedge_handle(g));
+                const VertexHandle b = mesh.to_vertex_handle(mesh.next_halfedge_handle(back));
+                closes = (a == v0 && b == v1) || (a == v1 && b == v0);
+            });
+        return closes;
+    }
+
     void next_stamp()
     {
         if (++stamp_ == 0)

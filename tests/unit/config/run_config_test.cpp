@@ -116,7 +116,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadDocument{R"({"output": {"zzz": 1}})", "city.json: /output/zzz: unknown key"},
         BadDocument{R"({"lods": [{"ratio": 0.5}, {"vertex": 10}]})",
                     "city.json: /lods/1/vertex: unknown key; did you mean 'vertices'?"},
-        BadDocument{R"({"a/b": 1})", "city.json: /a~1b: unknown key"}));
+        BadDocument{R"({"a/b": 1})", "city.json: /a~1b: unknown key"},
+        // A log line per error: a line break in a key is written as an escape.
+        BadDocument{"{\"\\nzzz\": 1}", "city.json: /\\nzzz: unknown key"}));
 
 INSTANTIATE_TEST_SUITE_P(
     WrongTypes, RunConfigErrors,

@@ -1,5 +1,6 @@
 #include "citylod/core/collapse.h"
 
+#include <array>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -256,6 +257,32 @@ TEST(Collapse, ResultDoesNotDependOnThreadCount)
     {
         EXPECT_EQ(one.point(v), two.point(v));
     }
+}
+
+// Every edge of a tetrahedron has the opposite edge in the links of both its ends: no collapse
+// keeps it a manifold (each would leave two back-to-back faces), so it stays whole whatever the
+// target.
+TEST(Collapse, TetrahedronIsNotFlattenedIntoTwoBackToBackFaces)
+{
+    Mesh mesh;
+    const std::array corners = {mesh.add_vertex(Vec3d(0, 0, 0)), mesh.add_vertex(Vec3d(4, 0, 0)),
+                                mesh.add_vertex(Vec3d(0, 4, 0)), mesh.add_vertex(Vec3d(0, 0, 4))};
+    mesh.add_face(corners[0], corners[2], corners[1]);
+    mesh.add_face(corners[0], corners[1], corners[3]);
+    mesh.add_face(corners[0], corners[3], corners[2]);
+    mesh.add_face(corners[1], corners[2], corners[3]);
+    mesh.update_normals();
+    Structure structure;
+    structure.face_region.assign(mesh.n_faces(), -1);
+    CollapseParams params;
+    params.target_vertices = 3;
+    params.max_normal_change_deg = 180.0;
+    params.min_triangle_quality = 0.0;
+    const auto report = collapse(mesh, structure, params);
+    ASSERT_TRUE(report.ok()) << report.status.detail;
+    EXPECT_EQ(mesh.n_vertices(), 4U);
+    EXPECT_EQ(mesh.n_faces(), 4U);
+    EXPECT_EQ(testing::validity_problem(mesh), "");
 }
 
 TEST(Collapse, RejectsMismatchedStructureAndBadParams)

@@ -131,12 +131,6 @@ TEST(PipelineRegressions, SimplifyGivesAValidMesh)
     EXPECT_GT(replay_pipeline_cases(kRegressions), 0U);
 }
 
-// Inputs of bugs still open (fuzz/known_failures.txt); move a fixture up one folder once fixed.
-TEST(PipelineRegressions, DISABLED_PendingFixturesGiveAValidMesh)
-{
-    EXPECT_GT(replay_pipeline_cases(kRegressions / "pending"), 0U);
-}
-
 TEST(ReadMeshRegressions, CoordinatesBeyondTheLimitAreRejectedAndUtmSizedOnesKept)
 {
     const auto obj_at = [](const std::string& x)

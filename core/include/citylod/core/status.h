@@ -25,6 +25,10 @@ enum class Errc
 
 [[nodiscard]] const char* to_string(Errc code);
 
+//! \p text with line breaks and other control characters written as escapes (\\n, \\xNN), so
+//! that a message quoting user data (a JSON key, a CRS string) stays one line in a log.
+[[nodiscard]] std::string one_line(std::string text);
+
 struct Status
 {
     Errc code = Errc::ok;
@@ -37,7 +41,7 @@ struct Status
     [[nodiscard]] static Status success() { return {}; }
     [[nodiscard]] static Status error(Errc code, std::string detail)
     {
-        return Status{code, std::move(detail)};
+        return Status{code, one_line(std::move(detail))};
     }
 };
 
