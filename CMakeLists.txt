@@ -23,15 +23,14 @@ include(GNUInstallDirs)
 find_package(OpenMesh REQUIRED)
 find_package(TBB REQUIRED)
 
-if(CITYLOD_SANITIZE)
+if(CITYLOD_SANITIZE OR CITYLOD_FUZZ)
     add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     add_link_options(-fsanitize=address,undefined)
 endif()
 if(CITYLOD_FUZZ)
-    # Coverage instrumentation everywhere, libFuzzer's main only in the fuzz executables.
-    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                        -fno-sanitize-recover=undefined)
-    add_link_options(-fsanitize=address,undefined)
+    # Coverage instrumentation everywhere, libFuzzer's main only in the fuzz executables; the unit
+    # tests of the same tree link the sanitizer runtime's no-op coverage callbacks.
+    add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # The git hash goes into --version and manifests so outputs can be traced to the code that made them.

@@ -10,7 +10,7 @@ DEMO_OUT ?= out/demo
 # Seconds each libFuzzer target runs in `make fuzz`.
 FUZZ_SECONDS ?= 60
 
-.PHONY: all bootstrap configure build demo test test-asan fuzz format format-check bench bench-peers clean
+.PHONY: all bootstrap configure build demo test sanitizer-build test-asan fuzz format format-check bench bench-peers clean
 
 all: build
 
@@ -29,18 +29,21 @@ demo: build
 test: build
 	ctest --preset release -j $(JOBS)
 
-test-asan: bootstrap
+# One clang tree for both sanitizer jobs: the unit tests and the libFuzzer targets under ASan+UBSan
+# (libFuzzer ships in libclang-rt, which Debian's clang only recommends). See docs/reliability.md.
+SANITIZER_PACKAGES := clang libclang-rt-14-dev
+
+sanitizer-build:
+	@EXTRA_PACKAGES="$(SANITIZER_PACKAGES)" scripts/bootstrap.sh
 	cmake --preset asan -DCITYLOD_WERROR=$(WERROR) $(CMAKE_FLAGS)
-	cmake --build --preset asan -j $(JOBS) --target unit_tests
+	cmake --build --preset asan -j $(JOBS)
+
+test-asan: sanitizer-build
 	ctest --preset asan -j $(JOBS)
 
-# libFuzzer targets (clang, ASan + UBSan) on the readers and the core, FUZZ_SECONDS each; see
-# docs/reliability.md. libFuzzer ships in libclang-rt, which Debian's clang only recommends.
-fuzz:
-	@EXTRA_PACKAGES="clang libclang-rt-14-dev" scripts/bootstrap.sh
-	cmake --preset fuzz $(CMAKE_FLAGS)
-	cmake --build --preset fuzz -j $(JOBS)
-	scripts/fuzz.sh build/fuzz $(FUZZ_SECONDS)
+# Each libFuzzer target for FUZZ_SECONDS, then the regression fixtures replayed.
+fuzz: sanitizer-build
+	scripts/fuzz.sh build/asan $(FUZZ_SECONDS)
 
 format:
 	@git ls-files '*.h' '*.cpp' | xargs clang-format -i

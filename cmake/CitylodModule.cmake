@@ -5,6 +5,11 @@ function(citylod_set_warnings target)
     target_compile_options(${target} PRIVATE
         -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wnon-virtual-dtor
         -Wold-style-cast -Woverloaded-virtual -Wnull-dereference -Wimplicit-fallthrough)
+    # clang's -Wconversion includes -Wsign-conversion, which GCC keeps apart and which is off here:
+    # OpenMesh's int handles indexing size_t containers would need a cast on every access.
+    if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+        target_compile_options(${target} PRIVATE -Wno-sign-conversion)
+    endif()
     if(CITYLOD_WERROR)
         target_compile_options(${target} PRIVATE -Werror)
     endif()

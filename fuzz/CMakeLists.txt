@@ -1,9 +1,9 @@
-# libFuzzer targets (clang only; the `fuzz` preset). The libraries are built with
+# libFuzzer targets (clang only; the `asan` preset). The libraries are built with
 # -fsanitize=fuzzer-no-link,address,undefined by the root CMakeLists.txt when CITYLOD_FUZZ is on;
 # only the fuzz executables link libFuzzer's main. `fuzz_targets` builds them all, `make fuzz`
 # (scripts/fuzz.sh) runs each on its seed corpus in fuzz/corpus/<target>/.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "CITYLOD_FUZZ needs clang (libFuzzer): use the `fuzz` preset")
+    message(FATAL_ERROR "CITYLOD_FUZZ needs clang (libFuzzer): use the `asan` preset")
 endif()
 
 add_custom_target(fuzz_targets)

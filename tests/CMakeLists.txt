@@ -10,6 +10,18 @@ target_compile_definitions(citylod_test_support INTERFACE
 # `unit_tests` builds every unit-test executable (the sanitizer run builds only these).
 add_custom_target(unit_tests)
 
+# Discovers the GoogleTest cases of \p name with a timeout and the labels \p labels (a list). The
+# labels are set by a script ctest reads after the discovered tests: gtest_discover_tests writes its
+# PROPERTIES unquoted, which splits a list of labels and lost every property after it.
+# NO_PRETTY_VALUES: a parameter's value printed as bytes would put stack garbage in the test name.
+function(citylod_discover_tests name labels timeout)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES TIMEOUT ${timeout})
+    set(labels_script ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+    file(WRITE ${labels_script}
+         "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${labels}\")\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
+endfunction()
+
 function(citylod_add_test_exe name dir labels)
     file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
     if(NOT sources)
@@ -18,7 +30,10 @@ function(citylod_add_test_exe name dir labels)
     add_executable(${name} ${sources})
     target_link_libraries(${name} PRIVATE citylod_test_support GTest::gtest GTest::gtest_main ${ARGN})
     citylod_set_warnings(${name})
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}" TIMEOUT 300)
+    # GoogleTest and OpenMesh's mesh templates are most of each test file's compile time.
+    target_precompile_headers(${name} PRIVATE <gtest/gtest.h>
+                              <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>)
+    citylod_discover_tests(${name} "${labels}" 300)
     add_dependencies(unit_tests ${name})
 endfunction()
 

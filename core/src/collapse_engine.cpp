@@ -176,7 +176,8 @@ CollapseEngine::FaceLoss CollapseEngine::face_loss(HalfedgeHandle h) const
         const FaceHandle f = mesh_.face_handle(mesh_.opposite_halfedge_handle(g));
         return f.is_valid() ? face_region(f) : kNoRegion;
     };
-    return FaceLoss{face_region(mesh_.face_handle(h)), region_across(to_v), region_across(v_from)};
+    return FaceLoss{face_region(mesh_.face_handle(h)),
+                    {region_across(to_v), region_across(v_from)}};
 }
 
 void CollapseEngine::update_region_summary(VertexHandle v, const FaceLoss& loss)

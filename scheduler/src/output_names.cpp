@@ -17,7 +17,9 @@ bool safe_char(char c)
 
 std::string output_name(std::string_view id)
 {
-    bool safe = !id.empty() && id.size() <= 100 && id.front() != '.';
+    // No leading dot (hidden files, "..") and no ".." anywhere, so that no name reads as a way out.
+    bool safe = !id.empty() && id.size() <= 100 && id.front() != '.' &&
+                id.find("..") == std::string_view::npos;
     for (char c : id)
     {
         safe = safe && safe_char(c);
@@ -29,7 +31,7 @@ std::string output_name(std::string_view id)
     std::string name;
     for (char c : id.substr(0, 80))
     {
-        name += safe_char(c) ? c : '_';
+        name += safe_char(c) && c != '.' ? c : '_';
     }
     return name + "-" + sha256_hex(id).substr(0, 12);
 }

@@ -6,7 +6,8 @@ target_link_libraries(integration_tests PRIVATE citylod_test_support citylod::co
 target_compile_definitions(integration_tests PRIVATE CITYLOD_EXE="$<TARGET_FILE:citylod>")
 add_dependencies(integration_tests citylod)
 citylod_set_warnings(integration_tests)
-gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration;cli" TIMEOUT 600)
+target_precompile_headers(integration_tests PRIVATE <gtest/gtest.h> <nlohmann/json.hpp>)
+citylod_discover_tests(integration_tests "integration;cli" 600)
 
 # The exported package works for a downstream project.
 add_test(NAME install.find_package_consumer

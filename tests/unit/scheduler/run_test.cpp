@@ -386,7 +386,9 @@ TEST(Run, UnsafeIdsGetSafeFileNames)
     const TestCity city(dir.path(), {{"../x y"}, {"plain.id-1"}});
     const auto out = dir / "out";
     ASSERT_TRUE(run_city(small_config(out), city, quiet_context()).ok());
-    for (const auto& building : read_manifest(out)["buildings"])
+    // A named manifest: a range-for over a temporary's member would read freed memory.
+    const auto manifest = read_manifest(out);
+    for (const auto& building : manifest["buildings"])
     {
         const std::string file = building["lods"][0]["file"];
         EXPECT_EQ(file.find(".."), std::string::npos) << file;

@@ -318,7 +318,9 @@ std::vector<std::string> write_tiles(const TriList& soup, const fs::path& dir,
     std::vector<std::string> names;
     for (const auto& [ij, tris] : tiles)
     {
-        const auto [i, j] = ij;
+        // Plain variables, not a structured binding: clang 14 cannot capture bindings in a lambda.
+        const long i = ij.first;
+        const long j = ij.second;
         const std::string name = tile_name(i, j);
         names.push_back(name);
         const fs::path folder = (spec.data_folder ? dir / "Data" : dir) / name;
