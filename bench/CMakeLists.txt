@@ -7,6 +7,13 @@ foreach(source ${BENCH_SOURCES})
     citylod_set_warnings(${name})
 endforeach()
 
+# The city benchmark's baseline (scripts/bench-city.sh): the core on every building of a city in a
+# serial loop, to set the scheduler's run against.
+add_executable(bench_city_core city_core_loop.cpp)
+target_link_libraries(bench_city_core PRIVATE citylod::scheduler citylod::config citylod::tiler
+                      citylod::core TBB::tbb)
+citylod_set_warnings(bench_city_core)
+
 # The peer comparison links CGAL (GPL) and meshoptimizer: off by default, never installed, never
 # linked into a library.
 if(CITYLOD_BENCH_PEERS)

@@ -4,7 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <set>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "citylod/tiler/georef.h"
 
@@ -268,9 +272,24 @@ Status CityImpl::index_tiles()
     std::size_t kept_bytes = 0;
     TileStats total;
     tile_boxes_.assign(tiles_.size(), empty_box());
+    // Tiles are decoded in parallel batches of one tile per thread, then folded in tile order: the
+    // statistics, the weld and the cache do not depend on the thread count, and at most one batch
+    // beyond the cache budget is in memory. Decoding is most of opening a city (a serial index pass
+    // held a 5 M-face city's speed-up on 2 threads to 1.46x).
+    const auto batch =
+        static_cast<std::size_t>(std::max(1, tbb::this_task_arena::max_concurrency()));
+    std::vector<std::optional<Result<TileSoup>>> decoded;
     for (std::size_t t = 0; t < tiles_.size(); ++t)
     {
-        Result<TileSoup> soup = load_tile_soup(tiles_[t].mesh_path);
+        if (t % batch == 0)
+        {
+            const std::size_t end = std::min(tiles_.size(), t + batch);
+            decoded.assign(end - t, std::nullopt);
+            tbb::parallel_for(t, end,
+                              [&](std::size_t i)
+                              { decoded[i - t].emplace(load_tile_soup(tiles_[i].mesh_path)); });
+        }
+        Result<TileSoup>& soup = *decoded[t % batch];
         if (!soup)
         {
             return soup.status;
@@ -304,6 +323,7 @@ Status CityImpl::index_tiles()
             kept_bytes += soup->bytes();
             kept[t] = std::make_shared<TileSoup>(std::move(*soup));
         }
+        decoded[t % batch].reset();
     }
     const double mean_edge =
         total.edge_count > 0 ? total.edge_length_sum / static_cast<double>(total.edge_count) : 0.0;

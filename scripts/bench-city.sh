@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# The city benchmark of the scheduler (docs/benchmarks.md, "City run"): a synthetic tiled city of
+# about 5 M faces in 16 tiles, cut into buildings by its footprints, run with `citylod run` on 1 and
+# 2 threads and set against the core alone on the same buildings in a serial loop (bench_city_core).
+# A city of 4 such tiles (same tile size and density) shows whether peak memory grows with the
+# number of tiles. Prints one line per run and a summary table.
+#
+# Usage: scripts/bench-city.sh [BUILD_DIR] [EDGE_M]   (defaults: build/release, 0.21 m: ~5.4 M faces in 16 tiles)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build/release}
+edge=${2:-0.21}
+citylod=$build/tools/citylod
+core_loop=$build/bench/bench_city_core
+work=out/bench-city
+for exe in "$citylod" "$core_loop"; do
+    [ -x "$exe" ] || { echo "bench-city: $exe not built (cmake --build $build)" >&2; exit 1; }
+done
+[ -x /usr/bin/time ] || { echo "bench-city: needs GNU time (apt-get install time)" >&2; exit 1; }
+rm -rf "$work"
+mkdir -p "$work"
+
+# 60 m tiles of 20 m lots at the same density: 16 tiles, and the first 4 of them as a city of its own.
+"$citylod" -q gen --city "$work/city16" --tiles 4x4 --tile-size 60 --edge "$edge" --seed 3
+"$citylod" -q gen --city "$work/city4" --tiles 2x2 --tile-size 60 --edge "$edge" --seed 3
+
+# "name seconds peak_rss_mb" for one command, its output kept in $work/<name>.log.
+measure() {
+    local name=$1
+    shift
+    /usr/bin/time -f "%e %M" -o "$work/$name.time" "$@" >"$work/$name.log" 2>&1
+    read -r seconds rss_kb <"$work/$name.time"
+    echo "$name $seconds $((rss_kb / 1024))"
+}
+
+results=()
+for city in city16 city4; do
+    footprints=$(find "$work/$city" -maxdepth 1 \( -name 'footprints.gpkg' -o -name 'footprints.geojson' \) | sort | head -1)
+    config=$work/$city.json
+    cat >"$config" <<EOF
+{"input": {"path": "$city"}, "split": {"strategy": "footprints", "footprints": "${footprints#"$work/"}"},
+ "output": {"tiles": false}}
+EOF
+    results+=("$(measure "$city-core-loop" "$core_loop" "$config")")
+    for threads in 1 2; do
+        results+=("$(measure "$city-run-t$threads" "$citylod" -q run "$config" --threads "$threads" \
+            --out "$work/$city-out-t$threads")")
+    done
+    faces=$(grep -o '"faces_in": [0-9]*' "$work/$city-core-loop.log" | grep -o '[0-9]*$')
+    core_s=$(grep -o '"core_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
+    echo "bench-city: $city: $faces input faces, core alone ${core_s} s: $(grep -o '{.*}' "$work/$city-core-loop.log")"
+done
+
+echo
+echo "| run | wall s | peak RSS MB |"
+echo "|---|---:|---:|"
+for line in "${results[@]}"; do
+    read -r name seconds rss <<<"$line"
+    echo "| $name | $seconds | $rss |"
+done
+for city in city16 city4; do
+    t1=$(awk '{print $1}' "$work/$city-run-t1.time")
+    t2=$(awk '{print $1}' "$work/$city-run-t2.time")
+    loop=$(grep -o '"core_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
+    load=$(grep -o '"load_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
+    open=$(grep -o '"open_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
+    # The baseline opens the city and loads each building as the run does; what the run adds is the
+    # scheduler: input hashing, the journal, writing the LOD files and the manifest.
+    awk -v c="$city" -v t1="$t1" -v t2="$t2" -v loop="$loop" -v load="$load" -v open="$open" 'BEGIN {
+        printf "bench-city: %s: run on 1 thread / (open + load + core loop) = %.2f, speed-up on 2 threads %.2fx (efficiency %.0f%%)\n",
+               c, t1 / (open + load + loop), t1 / t2, 50 * t1 / t2 }'
+done
