@@ -3,10 +3,13 @@
 # when everything is present. Safe to run any number of times.
 set -euo pipefail
 
+# libjs-three: the run report's 3D view (vendored into each report); chromium: `citylod render` and
+# the report's browser test.
 packages=(
     build-essential cmake ninja-build pkg-config git clang-format
     libopenmesh-dev libtbb-dev libgdal-dev gdal-bin libgeographiclib-dev libspdlog-dev nlohmann-json3-dev
     libgtest-dev libgmock-dev libcli11-dev libbenchmark-dev libtinygltf-dev python3-jsonschema libssl-dev
+    libjs-three chromium
 )
 
 # Optional targets add theirs (the peer benchmark: CGAL, meshoptimizer).

@@ -18,7 +18,7 @@ echo
 city_out="$out/city"
 if [ -f data/sample/city/footprints.gpkg ]; then
     "$citylod" run --input data/sample/city --footprints data/sample/city/footprints.gpkg \
-        --out "$city_out" --progress log
+        --out "$city_out" --progress log --formats obj,glb,cityjson,cityjsonseq,3dtiles
 elif [ -d data/sample/city ]; then
     "$citylod" run --input data/sample/city --out "$city_out" --progress log
 else
@@ -28,3 +28,6 @@ fi
 echo
 echo "demo: city run manifest: $city_out/manifest.json"
 echo "demo: building LODs in $city_out/buildings/<id>/lod<k>.obj, reassembled tiles in $city_out/tiles/"
+echo "demo: report (open in a browser): $city_out/report.html"
+[ -f "$city_out/city.city.json" ] && echo "demo: CityJSON $city_out/city.city.json, 3D Tiles $city_out/tiles/tileset.json"
+true

@@ -57,3 +57,12 @@ endif()
 # The dependency rule of the architecture, checked on the sources (label lint).
 add_test(NAME lint.layering COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layering.sh)
 set_tests_properties(lint.layering PROPERTIES LABELS "lint" TIMEOUT 60)
+
+# A real single-node Slurm cluster (installed from Debian's packages when missing) running the
+# shards of `citylod run --shard auto` and the dependent merge (label cluster; docs/cluster.md).
+if(NOT CITYLOD_CORE_ONLY)
+    add_test(NAME cluster.slurm_shards
+             COMMAND ${PROJECT_SOURCE_DIR}/tests/cluster/slurm_shards_test.sh $<TARGET_FILE:citylod>)
+    set_tests_properties(cluster.slurm_shards PROPERTIES LABELS "cluster;scheduler" TIMEOUT 600
+                         SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+endif()

@@ -27,12 +27,43 @@ const char* to_string(SplitStrategy strategy)
 
 const char* to_string(OutputFormat format)
 {
-    return format == OutputFormat::ply ? "ply" : "obj";
+    switch (format)
+    {
+        case OutputFormat::obj:
+            return "obj";
+        case OutputFormat::ply:
+            return "ply";
+        case OutputFormat::glb:
+            return "glb";
+        case OutputFormat::cityjson:
+            return "cityjson";
+        case OutputFormat::cityjsonseq:
+            return "cityjsonseq";
+        case OutputFormat::tiles3d:
+            return "3dtiles";
+    }
+    return "obj";
 }
 
 const char* extension(OutputFormat format)
 {
-    return format == OutputFormat::ply ? ".ply" : ".obj";
+    switch (format)
+    {
+        case OutputFormat::obj:
+            return ".obj";
+        case OutputFormat::ply:
+            return ".ply";
+        case OutputFormat::glb:
+            return ".glb";
+        default:
+            return "";
+    }
+}
+
+bool is_mesh_format(OutputFormat format)
+{
+    return format == OutputFormat::obj || format == OutputFormat::ply ||
+           format == OutputFormat::glb;
 }
 
 std::filesystem::path RunConfig::resolve(const std::filesystem::path& path) const

@@ -169,8 +169,12 @@ ObjectCodec<OutputConfig> output_codec()
     c.field("folder", &OutputConfig::folder, file_path(),
             "output folder, relative to this file; manifest.json goes there")
         .field("formats", &OutputConfig::formats,
-               list(enumeration<OutputFormat>(
-                        {{OutputFormat::obj, "obj"}, {OutputFormat::ply, "ply"}}),
+               list(enumeration<OutputFormat>({{OutputFormat::obj, "obj"},
+                                               {OutputFormat::ply, "ply"},
+                                               {OutputFormat::glb, "glb"},
+                                               {OutputFormat::cityjson, "cityjson"},
+                                               {OutputFormat::cityjsonseq, "cityjsonseq"},
+                                               {OutputFormat::tiles3d, "3dtiles"}}),
                     [](const std::vector<OutputFormat>& formats) -> std::string
                     {
                         if (formats.empty())
@@ -184,10 +188,15 @@ ObjectCodec<OutputConfig> output_codec()
                                 return std::string("lists '") + to_string(formats[i]) + "' twice";
                             }
                         }
+                        // The manifest names one mesh file per building and LOD.
+                        if (std::none_of(formats.begin(), formats.end(), is_mesh_format))
+                        {
+                            return "must list a mesh format (obj, ply or glb)";
+                        }
                         return "";
                     }),
-               "mesh formats written per building and LOD (obj, ply); the first is the "
-               "manifest's file")
+               "outputs: meshes per building and LOD (obj, ply, glb; the first is the "
+               "manifest's file) and city files (cityjson, cityjsonseq, 3dtiles)")
         .field("ply_binary", &OutputConfig::ply_binary, boolean(),
                "PLY: binary little endian with double coordinates, else ASCII")
         .field("tiles", &OutputConfig::tiles, boolean(),

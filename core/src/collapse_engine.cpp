@@ -166,6 +166,25 @@ void CollapseEngine::apply(HalfedgeHandle h, const Vec3d& p, double error_m)
     for_each_outgoing(mesh_, to, [&](HalfedgeHandle g) { mark_stale(mesh_.edge_handle(g)); });
 }
 
+void CollapseEngine::store_reference_normals()
+{
+    reference_normal_.assign(mesh_.n_faces(), Vec3d(0.0, 0.0, 0.0));
+    for (auto f : mesh_.faces())
+    {
+        const HalfedgeHandle h = mesh_.halfedge_handle(f);
+        const Vec3d& a = point(mesh_.from_vertex_handle(h));
+        const Vec3d& b = point(mesh_.to_vertex_handle(h));
+        const Vec3d& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
+        const Vec3d n = OpenMesh::cross(b - a, c - a);
+        const double length = n.norm();
+        // A near-degenerate face's normal is rounding noise: no reference.
+        if (length > 0.0 && triangle_quality(load(a), load(b), load(c)) >= 1e-4)
+        {
+            reference_normal_[static_cast<std::size_t>(f.idx())] = n / length;
+        }
+    }
+}
+
 CollapseEngine::FaceLoss CollapseEngine::face_loss(HalfedgeHandle h) const
 {
     // h = (from -> to) in face (from, to, v): v keeps the faces across (to, v) and (v, from).
@@ -201,7 +220,10 @@ bool CollapseEngine::reached(std::size_t target) const
 
 CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertices)
 {
+    // No reference yet while the input's degenerate faces are repaired: their normals mean nothing.
+    reference_normal_.assign(mesh_.n_faces(), Vec3d(0.0, 0.0, 0.0));
     report_.degenerate_faces_repaired = repair_degenerate_faces();
+    store_reference_normals();
     max_error_m_ = params_.max_error_m;
     build_quadrics();
     heap_.reset(mesh_.n_edges());

@@ -138,7 +138,7 @@ std::size_t CollapseEngine::snap_to_structure(Mesh& mesh, OpenMesh::FPropHandleT
             const Vec3d nb = OpenMesh::cross(before[1] - before[0], before[2] - before[0]);
             const Vec3d na = OpenMesh::cross(after[1] - after[0], after[2] - after[0]);
             if (triangle_quality(after[0], after[1], after[2]) < kMinQuality ||
-                OpenMesh::dot(na, nb) <= 0.0)
+                OpenMesh::dot(na, nb) <= 0.0 || turned_over(f, load(na)))
             {
                 ok = false;
                 break;
@@ -175,13 +175,31 @@ bool CollapseEngine::keeps_orientation(HalfedgeHandle h, const Vec3d& p) const
         {
             continue;
         }
+        const Vec3d after = OpenMesh::cross(a - p, b - p);
         if (triangle_quality(p, a, b) < kMinQuality ||
-            OpenMesh::dot(OpenMesh::cross(a - m, b - m), OpenMesh::cross(a - p, b - p)) <= 0.0)
+            OpenMesh::dot(OpenMesh::cross(a - m, b - m), after) <= 0.0 ||
+            turned_over(f, load(after)))
         {
             return false;
         }
     }
     return true;
+}
+
+bool CollapseEngine::flip_keeps_orientation(HalfedgeHandle h) const
+{
+    // h = (a -> b) in face (a, b, c), its opposite in (b, a, d): the flip makes (c, a, d) and
+    // (d, b, c). A cap's third corner can lie beyond the end of its long edge, and the flip then
+    // folds one of the new faces under the other; both must face the way the pair of faces did.
+    const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
+    const Vec3d& a = point(mesh_.from_vertex_handle(h));
+    const Vec3d& b = point(mesh_.to_vertex_handle(h));
+    const Vec3d& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
+    const Vec3d& d = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o)));
+    const Vec3d before = OpenMesh::cross(b - a, c - a) + OpenMesh::cross(a - b, d - b);
+    const Vec3d left = OpenMesh::cross(a - c, d - c);
+    const Vec3d right = OpenMesh::cross(b - d, c - d);
+    return OpenMesh::dot(left, before) > 0.0 && OpenMesh::dot(right, before) > 0.0;
 }
 
 std::size_t CollapseEngine::repair_degenerate_faces()
@@ -254,8 +272,19 @@ std::size_t CollapseEngine::repair_degenerate_faces()
             else
             {
                 const EdgeHandle e = mesh_.edge_handle(longest);
-                if (mesh_.is_flip_ok(e))
+                if (mesh_.is_flip_ok(e) && flip_keeps_orientation(longest))
                 {
+                    // The two new faces share the history of the two old ones.
+                    const FaceHandle f0 = mesh_.face_handle(longest);
+                    const FaceHandle f1 =
+                        mesh_.face_handle(mesh_.opposite_halfedge_handle(longest));
+                    Vec3d& r0 = reference_normal_[static_cast<std::size_t>(f0.idx())];
+                    Vec3d& r1 = reference_normal_[static_cast<std::size_t>(f1.idx())];
+                    Vec3d shared = r0 + r1;
+                    const double length = shared.norm();
+                    shared = length > 0.0 ? shared / length : Vec3d(0.0, 0.0, 0.0);
+                    r0 = shared;
+                    r1 = shared;
                     mesh_.flip(e);
                     ++this_pass;
                 }

@@ -237,6 +237,11 @@ Result<FilterReport> filter(Mesh& mesh, const FilterParams& params)
     std::vector<detail::FaceGeometry> faces(nf);
     initial_normals(mesh, topology, faces);
     std::vector<Vec3d> filtered(nf, Vec3d(0.0, 0.0, 0.0));
+    std::vector<std::uint8_t> folded(nf, 0);
+    // The folds are judged against the input's surface, not the filtered normals: a face that turns
+    // over takes its filtered normal with it (docs/filter.md, Robustness).
+    std::vector<Vec3d> fold_reference(nf);
+    detail::neighbourhood_normals(topology, points, fold_reference);
     detail::BlockPartials partials;
     partials.resize(std::max(face_blocks, vertex_blocks));
     std::vector<double> dispersion_scratch;
@@ -331,6 +336,10 @@ Result<FilterReport> filter(Mesh& mesh, const FilterParams& params)
                 params.vertex_sweeps > 1 ? start_points : points;
             detail::update_vertices(topology, faces, filtered, points, reference, next_points,
                                     partials);
+            if (detail::unfold_vertex_moves(topology, fold_reference, points, next_points, folded))
+            {
+                detail::displacement_partials(topology, next_points, reference, partials);
+            }
             std::swap(points, next_points);
         }
         const Reduced moved = reduce(partials, vertex_blocks, true);

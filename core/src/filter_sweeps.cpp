@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -497,6 +498,137 @@ void update_vertices(const FilterTopology& topology, std::span<const FaceGeometr
             partials.max[block] = max;
             partials.count[block] = free_vertices;
         });
+}
+
+namespace
+{
+
+// Halvings of a folding move before it is undone: where half the step no longer folds, part of the
+// smoothing is kept.
+constexpr int kFoldHalvings = 3;
+
+[[nodiscard]] Vec3d corner_cross(std::span<const Vec3d> points,
+                                 const std::array<std::uint32_t, 3>& c)
+{
+    const Vec3d& p0 = points[c[0]];
+    return OpenMesh::cross(points[c[1]] - p0, points[c[2]] - p0);
+}
+
+}  // namespace
+
+void neighbourhood_normals(const FilterTopology& topology, std::span<const Vec3d> points,
+                           std::span<Vec3d> out)
+{
+    for_each_block(topology.n_faces,
+                   [&](std::size_t begin, std::size_t end, std::size_t)
+                   {
+                       for (std::size_t f = begin; f != end; ++f)
+                       {
+                           Vec3d sum(0.0, 0.0, 0.0);
+                           if (topology.face_alive[f] != 0)
+                           {
+                               for (const std::uint32_t v : topology.corners[f])
+                               {
+                                   for (const std::uint32_t g : topology.faces_of_vertex(v))
+                                   {
+                                       sum += corner_cross(points, topology.corners[g]);
+                                   }
+                               }
+                           }
+                           out[f] = sum;
+                       }
+                   });
+}
+
+bool unfold_vertex_moves(const FilterTopology& topology, std::span<const Vec3d> reference,
+                         std::span<const Vec3d> in, std::span<Vec3d> out,
+                         std::span<std::uint8_t> folded)
+{
+    bool changed = false;
+    for (int pass = 0;; ++pass)
+    {
+        // A boolean OR: the same whatever the order the blocks set it in.
+        std::atomic<bool> any_folded{false};
+        for_each_block(topology.n_faces,
+                       [&](std::size_t begin, std::size_t end, std::size_t)
+                       {
+                           bool block_folded = false;
+                           for (std::size_t f = begin; f != end; ++f)
+                           {
+                               folded[f] = 0;
+                               const Vec3d& n = reference[f];
+                               if (topology.face_alive[f] == 0 || !has_normal(n))
+                               {
+                                   continue;
+                               }
+                               const auto& c = topology.corners[f];
+                               // A face that already disagreed with its neighbourhood (a noise
+                               // spike) is not folded by this move; the filter may yet turn it
+                               // back.
+                               if (OpenMesh::dot(corner_cross(out, c), n) <= 0.0 &&
+                                   OpenMesh::dot(corner_cross(in, c), n) > 0.0)
+                               {
+                                   folded[f] = 1;
+                                   block_folded = true;
+                               }
+                           }
+                           if (block_folded)
+                           {
+                               any_folded.store(true, std::memory_order_relaxed);
+                           }
+                       });
+        if (!any_folded.load(std::memory_order_relaxed))
+        {
+            return changed;
+        }
+        changed = true;
+        // Undoing every move restores every face, so the undo rounds end: each one undoes at least
+        // one move (a folded face has a corner that still moves).
+        const double keep = pass < kFoldHalvings ? 0.5 : 0.0;
+        for_each_block(topology.n_vertices,
+                       [&](std::size_t begin, std::size_t end, std::size_t)
+                       {
+                           for (std::size_t v = begin; v != end; ++v)
+                           {
+                               bool touches_fold = false;
+                               for (const std::uint32_t f : topology.faces_of_vertex(v))
+                               {
+                                   touches_fold = touches_fold || folded[f] != 0;
+                               }
+                               if (touches_fold)
+                               {
+                                   out[v] = in[v] + (out[v] - in[v]) * keep;
+                               }
+                           }
+                       });
+    }
+}
+
+void displacement_partials(const FilterTopology& topology, std::span<const Vec3d> out,
+                           std::span<const Vec3d> reference, BlockPartials& partials)
+{
+    for_each_block(topology.n_vertices,
+                   [&](std::size_t begin, std::size_t end, std::size_t block)
+                   {
+                       double sum = 0.0;
+                       double max = 0.0;
+                       std::size_t free_vertices = 0;
+                       for (std::size_t v = begin; v != end; ++v)
+                       {
+                           if (topology.vertex_fixed[v] != 0 ||
+                               topology.vertex_face_begin[v] == topology.vertex_face_begin[v + 1])
+                           {
+                               continue;
+                           }
+                           ++free_vertices;
+                           const double distance = (out[v] - reference[v]).norm();
+                           sum += distance;
+                           max = std::max(max, distance);
+                       }
+                       partials.sum[block] = sum;
+                       partials.max[block] = max;
+                       partials.count[block] = free_vertices;
+                   });
 }
 
 }  // namespace citylod::detail

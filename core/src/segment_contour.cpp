@@ -260,8 +260,22 @@ ProjectionCounts project_contour_vertices(Mesh& mesh, const Structure& structure
             }
             const Vec3d n_now = OpenMesh::cross(now[1] - now[0], now[2] - now[0]);
             const Vec3d n_before = OpenMesh::cross(before[1] - before[0], before[2] - before[0]);
+            // The same share of the area along the face's region plane: a face already turned
+            // far from its old normal by the filter can turn over against its plane within the
+            // test above.
+            const std::int32_t region = structure.face_region[fi];
+            const double along_plane_before =
+                region >= 0 ? OpenMesh::dot(
+                                  n_before,
+                                  structure.regions[static_cast<std::size_t>(region)].plane.normal)
+                            : 0.0;
+            const bool keeps_plane =
+                !(along_plane_before > 0.0) ||
+                OpenMesh::dot(n_now,
+                              structure.regions[static_cast<std::size_t>(region)].plane.normal) >
+                    kMinAreaKept * along_plane_before;
             if (n_before.sqrnorm() == 0.0 ||
-                OpenMesh::dot(n_now, n_before) > kMinAreaKept * n_before.sqrnorm())
+                (OpenMesh::dot(n_now, n_before) > kMinAreaKept * n_before.sqrnorm() && keeps_plane))
             {
                 continue;
             }

@@ -6,7 +6,10 @@
 
 #include "citylod/core/io.h"
 #include "citylod/core/simplify.h"
+#include "citylod/scheduler/output_3dtiles.h"
 
+#include "detail/fault_injection.h"
+#include "detail/lod_surfaces.h"
 #include "detail/output_names.h"
 #include "detail/plain_gh.h"
 
@@ -112,6 +115,7 @@ private:
         entry["metric"] = nullptr;
         entry["fallback"] = nullptr;
         entry["lods"] = OrderedJson::array();
+        entry["surfaces"] = nullptr;
         entry["failed_input"] = nullptr;
         return entry;
     }
@@ -134,6 +138,7 @@ private:
         result_.entry["status"] = "failed";
         result_.entry["error"] = error;
         result_.entry["lods"] = OrderedJson::array();
+        result_.entry["surfaces"] = nullptr;
         for (const auto& file : written_)
         {
             std::error_code ignored;
@@ -183,6 +188,7 @@ private:
         const auto load_start = Clock::now();
         auto loaded = settings_.city->load_building(index_);
         timing_["load_s"] = seconds_since(load_start);
+        fault_point(FaultPoint::read);
         if (!loaded)
         {
             fail("load: " + loaded.status.detail);
@@ -230,6 +236,7 @@ private:
                                 { return !over_time(); }};
 
         const auto simplify_start = Clock::now();
+        fault_point(FaultPoint::simplify);
         auto simplified = simplify(mesh, config_.simplify, config_.lods, locks, &progress);
         std::string metric = to_string(config_.simplify.collapse.metric);
         if (!simplified && simplified.status.code != Errc::cancelled && config_.fallback_gh &&
@@ -270,6 +277,10 @@ private:
             only.target_vertices = report.collapse.target_vertices;
             only.reached = mesh.n_vertices() <= report.collapse.target_vertices;
             only.mesh = std::move(mesh);
+            if (report.collapse.face_region.size() == only.mesh.n_faces())
+            {
+                only.face_region = report.collapse.face_region;
+            }
             only.max_error_m = report.collapse.max_error_m;
             lods.push_back(std::move(only));
         }
@@ -313,25 +324,55 @@ private:
         for (std::size_t k = 0; k < lods.size(); ++k)
         {
             Mesh& lod_mesh = lods[k].mesh;
-            // Written points are point + mesh_origin: shift the origin so they come out local.
-            set_mesh_origin(lod_mesh, mesh_origin(lod_mesh) - frame);
+            // Written points are point + mesh_origin: move the points into the building's frame
+            // (the glTF writer ignores mesh_origin), the same sums the mesh writers would make.
+            const Vec3d shift = mesh_origin(lod_mesh) - frame;
+            for (const auto v : lod_mesh.vertices())
+            {
+                lod_mesh.point(v) += shift;
+            }
+            set_mesh_origin(lod_mesh, Vec3d(0.0, 0.0, 0.0));
             for (config::OutputFormat format : config_.output.formats)
             {
+                if (!config::is_mesh_format(format))
+                {
+                    continue;
+                }
                 const std::string file =
                     folder + "/lod" + std::to_string(k) + config::extension(format);
                 WriteOptions options;
                 options.binary = config_.output.ply_binary;
-                if (Status written = write_mesh(lod_mesh, settings_.out_dir / file, options);
-                    !written)
+                const Status written =
+                    format == config::OutputFormat::glb
+                        ? write_glb(lod_mesh, lods[k].face_region, settings_.out_dir / file)
+                        : write_mesh(lod_mesh, settings_.out_dir / file, options);
+                if (!written)
                 {
                     fail("write: " + written.detail);
                     return;
                 }
                 written_.push_back(file);
+                fault_point(FaultPoint::write);
                 lod_entries[k]["files"].push_back(file);
             }
             lod_entries[k]["file"] = lod_entries[k]["files"][0];
         }
+        std::vector<const Mesh*> meshes;
+        std::vector<std::span<const std::int32_t>> regions;
+        for (const LodSnapshot& lod : lods)
+        {
+            meshes.push_back(&lod.mesh);
+            regions.emplace_back(lod.face_region);
+        }
+        const std::string surfaces = folder + "/" + kSurfacesFile;
+        if (Status written = write_lod_surfaces(settings_.out_dir / surfaces, meshes, regions);
+            !written)
+        {
+            fail("write: " + written.detail);
+            return;
+        }
+        written_.push_back(surfaces);
+        result_.entry["surfaces"] = surfaces;
         timing_["write_s"] = seconds_since(write_start);
         result_.entry["lods"] = lod_entries;
         result_.entry["status"] = "ok";
@@ -359,6 +400,16 @@ BuildingResult process_building(const JobSettings& settings, std::size_t index)
 std::vector<std::string> entry_files(const nlohmann::ordered_json& entry)
 {
     std::vector<std::string> files;
+    if (entry.contains("surfaces") && entry["surfaces"].is_string())
+    {
+        files.push_back(entry["surfaces"].get<std::string>());
+    }
+    else if (entry.value("status", "") == "ok" && entry.contains("id") && entry["id"].is_string())
+    {
+        // An ok entry of an older journal, from before the city outputs: rebuilt, as its surfaces
+        // file (which they are made from) is missing.
+        files.push_back(building_folder(entry["id"].get<std::string>()) + "/" + kSurfacesFile);
+    }
     if (!entry.contains("lods") || !entry["lods"].is_array())
     {
         return files;

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <unistd.h>
 
+#include "detail/output_guard.h"
+
 namespace citylod::scheduler::detail
 {
 namespace
@@ -108,7 +110,7 @@ std::map<std::string, nlohmann::ordered_json> read_journals(const std::filesyste
             auto record = nlohmann::ordered_json::parse(line, nullptr, false);
             if (record.is_discarded() || !record.is_object() || !record.contains("key") ||
                 !record["key"].is_string() || !record.contains("entry") ||
-                !record["entry"].is_object())
+                !record["entry"].is_object() || !entry_files_inside(record["entry"]))
             {
                 continue;
             }

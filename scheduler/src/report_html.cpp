@@ -10,6 +10,7 @@
 #include "citylod/scheduler/run_report.h"
 
 #include "detail/report_svg.h"
+#include "detail/report_view.h"
 
 namespace citylod::scheduler
 {
@@ -212,6 +213,20 @@ document.querySelectorAll('table.sortable th').forEach(function(th, col){
     rows.forEach(function(r){ body.appendChild(r); });
   });
 });
+document.querySelectorAll('a.view3d').forEach(function(a){
+  a.addEventListener('click', function(){ if (window.citylodShow) window.citylodShow(a.dataset.id); });
+});
+)";
+
+// Fills the timing placeholders in (RunReportOptions::timing_script).
+constexpr const char* kTimingScript = R"(
+document.querySelectorAll('[data-time]').forEach(function(e){
+  var v = t.summary[e.dataset.time]; if (v !== undefined) e.textContent = v;
+});
+document.querySelectorAll('td[data-time-id]').forEach(function(td){
+  var v = t.buildings[td.dataset.timeId];
+  if (typeof v === 'number') { td.textContent = v.toPrecision(3); td.dataset.v = String(v); }
+});
 )";
 
 std::string cell(const std::string& html, const std::string& sort_value, const char* css = nullptr)
@@ -344,8 +359,11 @@ Result<std::string> render_run_report(std::string_view manifest_json,
         summary("Hausdorff error, coarsest LOD (m)",
                 "median " + number(sorted[sorted.size() / 2]) + ", max " + number(sorted.back()));
     }
-    summary("building time, summed (s)", number(seconds));
-    summary("run wall time (s)", number(run_seconds));
+    const bool late_timing = !options.timing_script.empty();
+    summary("building time, summed (s)",
+            late_timing ? "<span data-time=\"sum\">&ndash;</span>" : number(seconds));
+    summary("run wall time (s)",
+            late_timing ? "<span data-time=\"run\">&ndash;</span>" : number(run_seconds));
     html += "</table>\n";
 
     html += "<h2>Hausdorff error of the coarsest LOD</h2>\n";
@@ -368,6 +386,10 @@ Result<std::string> render_run_report(std::string_view manifest_json,
         html += "<th>" + lod + " vertices / faces</th><th>" + lod + " error (m)</th>";
     }
     html += "<th>seconds</th><th>error vs vertices</th>";
+    if (!options.views.empty())
+    {
+        html += "<th>3D</th>";
+    }
     if (!options.manifest_dir.empty())
     {
         html += "<th>top view (coarsest)</th>";
@@ -391,8 +413,26 @@ Result<std::string> render_run_report(std::string_view manifest_json,
             html += numeric_cell(lod.hausdorff, number(lod.mean) + " / " + number(lod.rms) + " / " +
                                                     number(lod.hausdorff));
         }
-        html += numeric_cell(row.seconds, number(row.seconds, "%.3g"));
+        if (late_timing)
+        {
+            html += "<td class=\"time\" data-v=\"\" data-time-id=\"" + escape(row.id) +
+                    "\">&ndash;</td>";
+        }
+        else
+        {
+            html += numeric_cell(row.seconds, number(row.seconds, "%.3g"));
+        }
         html += cell(detail::error_curve_svg(row.lods), "");
+        if (!options.views.empty())
+        {
+            const bool viewable =
+                std::any_of(options.views.begin(), options.views.end(),
+                            [&](const RunReportView& view) { return view.id == row.id; });
+            html += cell(viewable ? "<a href=\"#view-title\" class=\"view3d\" data-id=\"" +
+                                        escape(row.id) + "\">view</a>"
+                                  : std::string("&ndash;"),
+                         "");
+        }
         if (!options.manifest_dir.empty())
         {
             std::string view = "&ndash;";
@@ -409,10 +449,63 @@ Result<std::string> render_run_report(std::string_view manifest_json,
         html += cell(escape(row.error), row.error, "err");
         html += "</tr>\n";
     }
-    html += "</tbody></table>\n<script>";
+    html += "</tbody></table>\n";
+    if (!options.views.empty())
+    {
+        std::vector<detail::ViewEntry> entries;
+        for (const RunReportView& view : options.views)
+        {
+            entries.push_back({view.id, view.script});
+        }
+        html += detail::view_section_html(entries, options.assets);
+    }
+    if (late_timing)
+    {
+        html += "<script src=\"" + escape(options.timing_script) + "\"></script>\n";
+    }
+    html += "<script>";
     html += kScript;
     html += "</script>\n</body></html>\n";
     return html;
+}
+
+Result<std::string> render_run_timing_script(std::string_view manifest_json)
+{
+    const Json manifest = Json::parse(manifest_json, nullptr, false);
+    if (manifest.is_discarded() || !manifest.is_object())
+    {
+        return Status::error(Errc::parse_error, "manifest: not a JSON object");
+    }
+    Result<std::vector<Row>> rows = read_rows(manifest);
+    if (!rows.ok())
+    {
+        return rows.status;
+    }
+    Json buildings = Json::object();
+    double sum = 0.0;
+    for (const Row& row : *rows)
+    {
+        if (std::isfinite(row.seconds))
+        {
+            buildings[row.id] = row.seconds;
+            sum += row.status == "ok" && !row.lods.empty() ? row.seconds : 0.0;
+        }
+    }
+    double run_seconds = NAN;
+    if (manifest.contains("timing"))
+    {
+        run_seconds = get(manifest["timing"], "total_s");
+    }
+    const Json timing = {
+        {"summary",
+         {{"sum", number(sum)}, {"run", std::isfinite(run_seconds) ? number(run_seconds) : "-"}}},
+        {"buildings", std::move(buildings)}};
+    std::string text = timing.dump(-1, ' ', false, Json::error_handler_t::replace);
+    for (std::size_t at = text.find('<'); at != std::string::npos; at = text.find('<', at))
+    {
+        text.replace(at, 1, "\\u003c");
+    }
+    return "(function(t){" + std::string(kTimingScript) + "})(" + text + ");\n";
 }
 
 Status write_run_report(const std::filesystem::path& path, std::string_view manifest_json,

@@ -32,9 +32,11 @@
 #include "citylod/tiler/georef.h"
 
 #include "detail/building_job.h"
+#include "detail/city_outputs.h"
 #include "detail/identity.h"
 #include "detail/journal.h"
 #include "detail/manifest_document.h"
+#include "detail/output_guard.h"
 #include "detail/progress_reporter.h"
 #include "detail/tile_assembly.h"
 
@@ -235,6 +237,10 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
                              out_dir.string() + ": cannot create the output folder" +
                                  (created ? ": " + created.message() : std::string()));
     }
+    if (Status guarded = detail::check_output_folder(out_dir); !guarded)
+    {
+        return guarded;
+    }
     std::string thread_error;
     const std::optional<int> threads = resolve_thread_count(config.threads, &thread_error);
     if (!threads)
@@ -252,6 +258,13 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
         return identity.status;
     }
     const double hash_seconds = seconds_since(hash_start);
+    if (context.check_run_id)
+    {
+        if (Status accepted = context.check_run_id(identity->run_id); !accepted)
+        {
+            return accepted;
+        }
+    }
 
     const auto records = detail::read_journals(out_dir);
     auto journal = detail::Journal::open(out_dir / context.journal_name);
@@ -450,8 +463,20 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
                                 {"hash_s", hash_seconds},
                                 {"buildings_s", build_seconds},
                                 {"tiles_s", tiles_seconds}};
-    const OrderedJson manifest = detail::manifest_document(
+    OrderedJson manifest = detail::manifest_document(
         *identity, context.tool_version, std::move(entries), std::move(tile_entries), timing);
+    // A job over part of the city (cluster shard, selection) leaves the city outputs to the merge.
+    if (!context.only && !config.select.bbox && config.select.tiles.empty())
+    {
+        const auto outputs_start = Clock::now();
+        if (Status written = detail::write_city_outputs(manifest, out_dir, config); !written)
+        {
+            return written;
+        }
+        manifest["timing"]["outputs_s"] = seconds_since(outputs_start);
+        summary.seconds = seconds_since(start);
+        manifest["timing"]["total_s"] = summary.seconds;
+    }
     summary.manifest = out_dir / context.manifest_name;
     if (Status written = write_file_atomic(summary.manifest, detail::dump_manifest(manifest));
         !written)

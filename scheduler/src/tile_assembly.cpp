@@ -4,11 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include <tbb/parallel_for.h>
 
 #include "citylod/core/io.h"
+#include "citylod/scheduler/output_3dtiles.h"
 
+#include "detail/lod_surfaces.h"
 #include "detail/output_names.h"
 #include "detail/plain_gh.h"
 
@@ -23,7 +26,9 @@ using Clock = std::chrono::steady_clock;
 struct OwnedBuilding
 {
     std::array<double, 3> origin{};
-    std::vector<std::string> lod_files;  // first format, per LOD
+    //! Per LOD the first file the mesh reader knows (obj, ply); empty: read `surfaces`.
+    std::vector<std::string> lod_files;
+    std::string surfaces;
     std::size_t vertices_in = 0;
     std::vector<std::size_t> lod_vertices;
 };
@@ -154,18 +159,42 @@ TileOutcome assemble_one(const config::RunConfig& config, const tiler::City& cit
         set_mesh_origin(merged, Vec3d(0.0, 0.0, 0.0));
         for (const auto& [id, building] : owned)
         {
-            ReadOptions options;
-            options.recentre = false;
-            auto lod = read_mesh(out_dir / building.lod_files[k], options);
-            if (!lod)
+            std::optional<Mesh> part;
+            Status read_status;
+            if (!building.lod_files[k].empty())
             {
-                entry["error"] = "building " + id + ": " + lod.status.detail;
+                ReadOptions options;
+                options.recentre = false;
+                auto lod = read_mesh(out_dir / building.lod_files[k], options);
+                read_status = lod.status;
+                if (lod)
+                {
+                    part = std::move(lod->mesh);
+                }
+            }
+            else
+            {
+                auto stored = read_lod_surfaces(out_dir / building.surfaces, Vec3d(0.0, 0.0, 0.0));
+                read_status = stored.status;
+                if (stored && k < stored->size())
+                {
+                    part = std::move((*stored)[k].mesh);
+                }
+                else if (stored)
+                {
+                    read_status = Status::error(
+                        Errc::parse_error, building.surfaces + ": no LOD " + std::to_string(k));
+                }
+            }
+            if (!part)
+            {
+                entry["error"] = "building " + id + ": " + read_status.detail;
                 entry["lods"] = OrderedJson::array();
                 return outcome;
             }
             const Vec3d offset(building.origin[0] - origin[0], building.origin[1] - origin[1],
                                building.origin[2] - origin[2]);
-            append_mesh(merged, lod->mesh, offset + mesh_origin(lod->mesh));
+            append_mesh(merged, *part, offset + mesh_origin(*part));
         }
         const std::size_t terrain_vertices = terrain[k].n_vertices();
         const std::size_t terrain_faces = terrain[k].n_faces();
@@ -184,11 +213,18 @@ TileOutcome assemble_one(const config::RunConfig& config, const tiler::City& cit
         {
             for (config::OutputFormat format : config.output.formats)
             {
+                if (!config::is_mesh_format(format))
+                {
+                    continue;
+                }
                 const std::string file =
                     folder + "/lod" + std::to_string(k) + config::extension(format);
                 WriteOptions options;
                 options.binary = config.output.ply_binary;
-                if (Status written = write_mesh(merged, out_dir / file, options); !written)
+                const Status written = format == config::OutputFormat::glb
+                                           ? write_glb(merged, {}, out_dir / file)
+                                           : write_mesh(merged, out_dir / file, options);
+                if (!written)
                 {
                     outcome.io = written;
                     return outcome;
@@ -231,9 +267,19 @@ Result<std::vector<OrderedJson>> assemble_tiles(const config::RunConfig& config,
         OwnedBuilding item;
         item.origin = building["origin"].get<std::array<double, 3>>();
         item.vertices_in = building["input"]["vertices"].get<std::size_t>();
+        item.surfaces = building.value("surfaces", "");
         for (const auto& lod : building["lods"])
         {
-            item.lod_files.push_back(lod["file"].get<std::string>());
+            std::string readable;
+            for (const auto& file : lod["files"])
+            {
+                if (readable.empty() &&
+                    format_from_path(file.get<std::string>()) != MeshFormat::unknown)
+                {
+                    readable = file.get<std::string>();
+                }
+            }
+            item.lod_files.push_back(readable);
             item.lod_vertices.push_back(lod["vertices"].get<std::size_t>());
         }
         owned[building["owner_tile"].get<std::string>()].emplace_back(

@@ -64,9 +64,13 @@ int main(int argc, char** argv)
     citylod::cli::add_simplify_command(app);
     citylod::cli::add_config_command(app);
     citylod::cli::add_run_command(app);
+    citylod::cli::add_plan_command(app);
+    citylod::cli::add_status_command(app);
+    citylod::cli::add_merge_command(app);
     citylod::cli::add_eval_command(app);
     citylod::cli::add_gen_command(app);
     citylod::cli::add_split_command(app);
+    citylod::cli::add_render_command(app);
 
     try
     {

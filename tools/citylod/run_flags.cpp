@@ -53,7 +53,11 @@ void RunFlags::add_to(CLI::App& command)
         "/threads", [this] { return nlohmann::json(threads_); });
     add(command.add_option("--lods", lods_, "LOD chain, e.g. 0.5,0.1,auto"), "/lods",
         [this] { return nlohmann::json(lods_); });
-    add(command.add_option("--formats", formats_, "Mesh formats per LOD: obj,ply")->delimiter(','),
+    add(command
+            .add_option(
+                "--formats", formats_,
+                "Outputs: obj,ply,glb per building and LOD; cityjson,cityjsonseq,3dtiles per city")
+            ->delimiter(','),
         "/output/formats", [this] { return nlohmann::json(formats_); });
     add(command.add_option("--memory-budget", memory_budget_mb_,
                            "Memory budget of the buildings in flight, MB (0 = half the RAM)"),

@@ -110,6 +110,17 @@ private:
     }
 
     void build_quadrics();
+    // Each face's unit normal when the collapse starts (zero for a degenerate face), indexed by
+    // face: faces keep their handle through collapses, edge flips and snapshots.
+    void store_reference_normals();
+    // Whether a face turned with normal (direction) \p n by more than 90 degrees against its
+    // normal when the collapse started: the final snap and repair move vertices without the
+    // per-collapse normal limit.
+    [[nodiscard]] bool turned_over(FaceHandle f, const V3& n) const
+    {
+        const Vec3d& r = reference_normal_[static_cast<std::size_t>(f.idx())];
+        return n.x * r[0] + n.y * r[1] + n.z * r[2] <= 0.0 && r.sqrnorm() > 0.0;
+    }
     [[nodiscard]] int region_summary(VertexHandle v) const;
     // The region of a face a collapse removes, and of the two faces beside it at its third vertex.
     struct FaceLoss
@@ -148,6 +159,7 @@ private:
     std::size_t snap_to_structure(Mesh& mesh, OpenMesh::FPropHandleT<int> regions) const;
     std::size_t repair_degenerate_faces();
     [[nodiscard]] bool keeps_orientation(HalfedgeHandle h, const Vec3d& p) const;
+    [[nodiscard]] bool flip_keeps_orientation(HalfedgeHandle h) const;
 
     Mesh& mesh_;
     const Structure& structure_;
@@ -172,6 +184,7 @@ private:
     TopologicalCollapse collapse_;
     OpenMesh::FPropHandleT<int> region_of_;  // travels with snapshots and garbage collection
     std::vector<int> face_region_;           // the same, flat, for the hot loop
+    std::vector<Vec3d> reference_normal_;    // see store_reference_normals
     double mean_edge_m_ = 0.0;
     double region_tolerance_m_ = 0.0;
     double cos_max_normal_change_ = 0.0;

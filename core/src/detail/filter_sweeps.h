@@ -4,6 +4,7 @@
 // go to block arrays indexed by detail::for_each_block's fixed blocks.
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -75,5 +76,43 @@ void update_vertices(const FilterTopology& topology, std::span<const FaceGeometr
                      std::span<const Vec3d> filtered, std::span<const Vec3d> in,
                      std::span<const Vec3d> reference, std::span<Vec3d> out,
                      BlockPartials& partials);
+
+// Per face, the area-weighted normal (unnormalised) of the faces sharing a vertex with it, each
+// counted once per shared vertex: the direction of the surface around the face, which a single
+// noise spike does not turn.
+void neighbourhood_normals(const FilterTopology& topology, std::span<const Vec3d> points,
+                           std::span<Vec3d> out);
+
+// Keeps the vertex update of eq. (5) from folding faces over: a face whose normal in \p out turns
+// by more than 90 degrees against its \p reference direction (the input's neighbourhood normal)
+// while it agreed with it in \p in is folded, and the moves of its corners are halved, a few
+// rounds, then undone, until no face is folded. Jacobi rounds (flags from the current state, then
+// each vertex writes its own slot), so the result does not depend on the thread count. \p folded
+// holds one flag per face. Returns true when a vertex was moved back (the displacement partials
+// of update_vertices are then stale).
+[[nodiscard]] bool unfold_vertex_moves(const FilterTopology& topology,
+                                       std::span<const Vec3d> reference, std::span<const Vec3d> in,
+                                       std::span<Vec3d> out, std::span<std::uint8_t> folded);
+
+// Per block: sum and max of |out - reference| over the vertices.
+void update_vertices(const FilterTopology& topology, std::span<const FaceGeometry> faces,
+                     std::span<const Vec3d> filtered, std::span<const Vec3d> in,
+                     std::span<const Vec3d> reference, std::span<Vec3d> out,
+                     BlockPartials& partials);
+
+// Keeps the vertex update of eq. (5) from folding faces over: a face whose normal in \p out turns
+// by more than 90 degrees against its filtered normal while it agreed with it in \p in is folded,
+// and the moves of its corners are halved, a few rounds, then undone, until no face is folded.
+// Jacobi rounds (flags from the current state, then each vertex writes its own slot), so the result
+// does not depend on the thread count. \p folded holds one flag per face. Returns true when a
+// vertex was moved back (the displacement partials of update_vertices are then stale).
+[[nodiscard]] bool unfold_vertex_moves(const FilterTopology& topology,
+                                       std::span<const Vec3d> filtered, std::span<const Vec3d> in,
+                                       std::span<Vec3d> out, std::span<std::uint8_t> folded);
+
+// Per block: sum and max of |out - reference| over the free vertices, count of free vertices (the
+// partials update_vertices writes).
+void displacement_partials(const FilterTopology& topology, std::span<const Vec3d> out,
+                           std::span<const Vec3d> reference, BlockPartials& partials);
 
 }  // namespace citylod::detail

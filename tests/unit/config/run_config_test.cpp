@@ -173,7 +173,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadDocument{R"({"output": {"formats": ["obj", "obj"]}})",
                     "city.json: /output/formats: lists 'obj' twice"},
         BadDocument{R"({"output": {"formats": ["gltf"]}})",
-                    "city.json: /output/formats/0: must be one of obj, ply, got 'gltf'"},
+                    "city.json: /output/formats/0: must be one of obj, ply, glb, cityjson, "
+                    "cityjsonseq, 3dtiles, got 'gltf'"},
         BadDocument{R"({"select": {"bbox": [0, 0, -1, 5]}})",
                     "city.json: /select/bbox: must be [minx, miny, maxx, maxy] with min < max"},
         BadDocument{R"({"$schema": 3})", "city.json: /$schema: expected a string, got a number"}));

@@ -116,6 +116,8 @@ TEST(ConfigSchema, RefusesWhatTheParserRefuses)
         R"({"simplify": {"filter": {"theta_deg": 100}}})",
         R"({"simplify": {"collapse": {"metric": "qem"}}})",
         R"({"output": {"formats": ["obj", "obj"]}})",
+        R"({"output": {"formats": ["cityjson", "3dtiles"]}})",
+        R"({"output": {"formats": ["gltf"]}})",
         R"({"split": {"strategy": "voronoi"}})",
         R"({"georeference": {"origin": [1, 2]}})",
     };

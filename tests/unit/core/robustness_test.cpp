@@ -3,10 +3,12 @@
 // the final mesh only) and on the real reconstructions of the shared data set:
 // - EveryStageKeepsAValidMesh: no NaN, no degenerate face, no non-manifold vertex or edge;
 // - DISABLED_NoStageFlipsAFace: no face turned by more than 90 degrees against the reference
-//   surface around it. Disabled because the core does not meet it yet: the filter folds small
-//   faces at creases from 15% noise on, segment and collapse keep some of them, and the collapse
-//   turns a few faces of the faceted tower over even without noise (counts in
-//   docs/reliability.md). Run it with --gtest_also_run_disabled_tests.
+//   surface around it. Still disabled because the core does not meet it everywhere: the filter's
+//   fold guard keeps eq. (5) from turning a face over against the input's surface in one step,
+//   but faces where creases meet (dormers, the tower's rim, the block's party walls) still end
+//   turned over against the truth from 15% noise on, segment and collapse keep some of them, and
+//   the collapse leaves one on the faceted tower without noise (counts before and after the
+//   guards in docs/reliability.md). Run it with --gtest_also_run_disabled_tests.
 //
 // The flip reference: for filter and segment, which keep the connectivity, the same face of the
 // clean truth (synthetic) or the face's vertex neighbourhood in the input (real meshes, where a

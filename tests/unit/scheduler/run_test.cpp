@@ -60,14 +60,15 @@ std::string stripped_manifest(const std::filesystem::path& out)
     return text.ok() ? *text : std::string();
 }
 
-// Every file below \p folder (relative path -> bytes), journals and manifest excluded.
+// Every file below \p folder (relative path -> bytes), journals and the files holding timings
+// (manifest, the report's timing.js) excluded.
 std::map<std::string, std::string> output_files(const std::filesystem::path& folder)
 {
     std::map<std::string, std::string> files;
     for (const auto& item : std::filesystem::recursive_directory_iterator(folder))
     {
         const std::string name = item.path().filename().string();
-        if (!item.is_regular_file() || name == "manifest.json" ||
+        if (!item.is_regular_file() || name == "manifest.json" || name == "timing.js" ||
             item.path().extension() == ".jsonl")
         {
             continue;
@@ -348,7 +349,12 @@ TEST(Run, JobsOverDisjointBuildingsMergeIntoTheWholeRunsManifest)
     }
     const auto merged = merge_manifests(parts);
     ASSERT_TRUE(merged.ok()) << merged.status.detail;
-    EXPECT_EQ(*without_timing(*merged), stripped_manifest(dir / "whole"));
+    // The city outputs (the manifest's "outputs") are made after the merge, by
+    // write_city_outputs on the merged manifest (city_outputs_test.cpp).
+    auto whole = nlohmann::ordered_json::parse(stripped_manifest(dir / "whole"));
+    EXPECT_TRUE(whole.contains("outputs"));
+    whole.erase("outputs");
+    EXPECT_EQ(*without_timing(*merged), whole.dump(2) + "\n");
 
     // A manifest of other parameters does not merge.
     auto other = small_config(dir / "other");

@@ -23,15 +23,24 @@ enum class SplitStrategy
     footprints,  //!< clipped by 2D building footprints
 };
 
+//! Per building and LOD: obj, ply, glb. Per city, after the buildings (docs/outputs.md):
+//! cityjson (city.city.json), cityjsonseq (city.city.jsonl), tiles3d (tiles/tileset.json).
 enum class OutputFormat
 {
     obj,
     ply,
+    glb,
+    cityjson,
+    cityjsonseq,
+    tiles3d,
 };
 
 [[nodiscard]] const char* to_string(SplitStrategy strategy);
 [[nodiscard]] const char* to_string(OutputFormat format);
-[[nodiscard]] const char* extension(OutputFormat format);  //!< ".obj", ".ply"
+//! ".obj", ".ply", ".glb"; "" for the city formats.
+[[nodiscard]] const char* extension(OutputFormat format);
+//! obj, ply and glb: one file per building and LOD.
+[[nodiscard]] bool is_mesh_format(OutputFormat format);
 
 struct InputConfig
 {
@@ -66,7 +75,8 @@ struct OutputConfig
 {
     //! Output folder; relative paths are relative to RunConfig::base_dir.
     std::filesystem::path folder = "out";
-    //! One mesh per building and LOD in each format; the first is the manifest's `file`.
+    //! One mesh per building and LOD in each mesh format (the first is the manifest's `file`),
+    //! and the city files of the city formats.
     std::vector<OutputFormat> formats{OutputFormat::obj};
     bool ply_binary = true;  //!< PLY only: binary little endian (doubles), else ASCII
     //! Reassemble each input tile from its buildings' LODs and its simplified terrain remainder.

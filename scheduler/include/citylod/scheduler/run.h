@@ -39,6 +39,10 @@ struct RunContext
     std::string manifest_name = "manifest.json";
     //! Reassemble tiles in this job (see docs/manifest.md for when a job may).
     bool reassemble_tiles = true;
+    //! Called with the run id once the inputs are hashed, before anything is built or journaled;
+    //! a failing status ends the run with it (a cluster shard checks its plan here, so the inputs
+    //! are hashed once).
+    std::function<Status(const std::string& run_id)> check_run_id;
 };
 
 struct FailedBuilding

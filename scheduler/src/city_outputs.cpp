@@ -1,0 +1,359 @@
+// The city outputs after the buildings: everything is read back from the manifest and the
+// buildings' surfaces files, so a resumed run and the merge of cluster shards make the same
+// bytes as one uninterrupted run. The buildings go in manifest order (sorted by id), which is
+// what makes the files independent of the thread count.
+
+#include "citylod/scheduler/city_outputs.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <optional>
+
+#include <spdlog/spdlog.h>
+
+#include "citylod/core/io.h"
+#include "citylod/scheduler/output_3dtiles.h"
+#include "citylod/scheduler/output_cityjson.h"
+#include "citylod/scheduler/run_report.h"
+#include "citylod/tiler/georef.h"
+
+#include "detail/city_outputs.h"
+#include "detail/lod_surfaces.h"
+#include "detail/manifest_document.h"
+#include "detail/output_names.h"
+#include "detail/report_view.h"
+
+namespace citylod::scheduler
+{
+namespace detail
+{
+namespace
+{
+
+using OrderedJson = nlohmann::ordered_json;
+
+constexpr const char* kCityJson = "city.city.json";
+constexpr const char* kCityJsonSeq = "city.city.jsonl";
+constexpr const char* kTilesFolder = "tiles";
+constexpr const char* kReport = "report.html";
+constexpr const char* kReportFiles = "report_files";
+
+Status bad_manifest(const std::string& where, const std::string& what)
+{
+    return Status::error(Errc::parse_error, "manifest: " + where + ": " + what);
+}
+
+// The run's georeference as the manifest records it (crs: input, epsg, wkt, origin, local).
+Result<tiler::GeoReference> georeference_of(const OrderedJson& manifest)
+{
+    if (!manifest.contains("crs") || !manifest["crs"].is_object())
+    {
+        return bad_manifest("/crs", "missing or not an object");
+    }
+    const OrderedJson& crs = manifest["crs"];
+    tiler::GeoReference georef;
+    georef.crs = crs.value("input", "");
+    georef.crs_wkt = crs.value("wkt", "");
+    georef.epsg =
+        crs.contains("epsg") && crs["epsg"].is_number_integer() ? crs["epsg"].get<int>() : 0;
+    georef.local = crs.value("local", false);
+    if (crs.contains("origin"))
+    {
+        const OrderedJson& origin = crs["origin"];
+        if (!origin.is_array() || origin.size() != 3 ||
+            !std::all_of(origin.begin(), origin.end(),
+                         [](const OrderedJson& c) { return c.is_number(); }))
+        {
+            return bad_manifest("/crs/origin", "not three numbers");
+        }
+        for (std::size_t axis = 0; axis < 3; ++axis)
+        {
+            georef.origin[axis] = origin[axis].get<double>();
+        }
+    }
+    if (georef.crs.rfind("ENU:", 0) == 0)
+    {
+        if (std::sscanf(georef.crs.c_str() + 4, "%lf,%lf", &georef.enu_lat_deg,
+                        &georef.enu_lon_deg) != 2)
+        {
+            return bad_manifest("/crs/input", "'" + georef.crs + "' is not ENU:lat,lon");
+        }
+        georef.enu = true;
+    }
+    return georef;
+}
+
+struct LoadedBuilding
+{
+    std::string id;
+    std::vector<std::pair<std::string, std::string>> attributes;
+    std::vector<LodSurfaces> lods;
+    std::vector<LodError> errors;
+};
+
+double number_or_zero(const OrderedJson& object, const char* key)
+{
+    return object.is_object() && object.contains(key) && object[key].is_number()
+               ? object[key].get<double>()
+               : 0.0;
+}
+
+Result<LoadedBuilding> load_building(const OrderedJson& entry, const std::string& where,
+                                     const std::filesystem::path& out_dir)
+{
+    LoadedBuilding building;
+    building.id = entry.value("id", "");
+    if (!entry.contains("surfaces") || !entry["surfaces"].is_string())
+    {
+        return bad_manifest(where + "/surfaces",
+                            "missing: building '" + building.id +
+                                "' was made by an older citylod; run again to rebuild it");
+    }
+    const OrderedJson& origin = entry.value("origin", OrderedJson());
+    if (!origin.is_array() || origin.size() != 3 ||
+        !std::all_of(origin.begin(), origin.end(),
+                     [](const OrderedJson& c) { return c.is_number(); }))
+    {
+        return bad_manifest(where + "/origin", "not three numbers");
+    }
+    const Vec3d frame(origin[0].get<double>(), origin[1].get<double>(), origin[2].get<double>());
+    auto lods = read_lod_surfaces(out_dir / entry["surfaces"].get<std::string>(), frame);
+    if (!lods)
+    {
+        return lods.status;
+    }
+    building.lods = std::move(*lods);
+    const OrderedJson& lod_entries = entry.value("lods", OrderedJson::array());
+    if (!lod_entries.is_array() || lod_entries.size() != building.lods.size() ||
+        building.lods.empty())
+    {
+        return bad_manifest(where + "/lods",
+                            "does not match the LODs of " + entry["surfaces"].get<std::string>());
+    }
+    for (const OrderedJson& lod : lod_entries)
+    {
+        const OrderedJson& error = lod.value("error", OrderedJson());
+        building.errors.push_back({number_or_zero(error, "mean"), number_or_zero(error, "rms"),
+                                   number_or_zero(error, "hausdorff")});
+    }
+    if (entry.contains("attributes") && entry["attributes"].is_object())
+    {
+        for (const auto& [name, value] : entry["attributes"].items())
+        {
+            building.attributes.emplace_back(
+                name, value.is_string() ? value.get<std::string>() : value.dump());
+        }
+    }
+    return building;
+}
+
+bool wants(const config::RunConfig& config, config::OutputFormat format)
+{
+    const auto& formats = config.output.formats;
+    return std::find(formats.begin(), formats.end(), format) != formats.end();
+}
+
+// CRS -> WGS84 for the tileset's ENU frame (GDAL, from this thread only).
+ToWgs84 wgs84_of(const tiler::GeoReference& georef)
+{
+    if (georef.local)
+    {
+        return {};
+    }
+    auto converter = tiler::Wgs84Converter::create(georef);
+    if (!converter)
+    {
+        spdlog::warn("3D Tiles without a root transform: {}", converter.status.detail);
+        return {};
+    }
+    auto shared = std::make_shared<tiler::Wgs84Converter>(std::move(*converter));
+    return [shared](const std::array<double, 3>& crs, std::array<double, 3>& lonlath)
+    {
+        auto converted = shared->to_wgs84(crs);
+        if (!converted)
+        {
+            return false;
+        }
+        lonlath = *converted;
+        return true;
+    };
+}
+
+// The report with its 3D view; \return the files written, relative to the output folder.
+Result<std::vector<std::string>> write_report(const OrderedJson& manifest,
+                                              std::span<const LoadedBuilding> buildings,
+                                              const std::filesystem::path& out_dir)
+{
+    std::vector<std::string> files{kReport};
+    const std::filesystem::path assets = out_dir / kReportFiles;
+    RunReportOptions options;
+    options.manifest_dir = out_dir;
+    options.assets = kReportFiles;
+    options.timing_script = std::string(kReportFiles) + "/timing.js";
+    auto three = vendor_three(assets);
+    if (three)
+    {
+        for (const std::string& name : *three)
+        {
+            files.push_back(std::string(kReportFiles) + "/" + name);
+        }
+        std::error_code error;
+        std::filesystem::create_directories(assets / "buildings", error);
+        for (const LoadedBuilding& building : buildings)
+        {
+            std::vector<const Mesh*> meshes;
+            for (const LodSurfaces& lod : building.lods)
+            {
+                meshes.push_back(&lod.mesh);
+            }
+            const std::string script =
+                std::string(kReportFiles) + "/buildings/" + output_name(building.id) + ".js";
+            if (Status written =
+                    write_file_atomic(out_dir / script, view_data_script(building.id, meshes));
+                !written)
+            {
+                return written;
+            }
+            files.push_back(script);
+            options.views.push_back({building.id, script});
+        }
+    }
+    else
+    {
+        spdlog::warn("report without its 3D view: {}", three.status.detail);
+    }
+    const std::string text = dump_manifest(manifest);
+    auto timing = render_run_timing_script(text);
+    if (!timing)
+    {
+        return timing.status;
+    }
+    if (Status written = write_file_atomic(out_dir / options.timing_script, *timing); !written)
+    {
+        return written;
+    }
+    files.push_back(options.timing_script);
+    if (Status written = write_run_report(out_dir / kReport, text, options); !written)
+    {
+        return written;
+    }
+    return files;
+}
+
+}  // namespace
+
+Status write_city_outputs(OrderedJson& manifest, const std::filesystem::path& out_dir,
+                          const config::RunConfig& config)
+{
+    if (!manifest.is_object() || !manifest.contains("buildings") ||
+        !manifest["buildings"].is_array())
+    {
+        return bad_manifest("/buildings", "missing or not an array");
+    }
+    auto georef = georeference_of(manifest);
+    if (!georef)
+    {
+        return georef.status;
+    }
+    std::vector<LoadedBuilding> loaded;
+    for (std::size_t i = 0; i < manifest["buildings"].size(); ++i)
+    {
+        const OrderedJson& entry = manifest["buildings"][i];
+        if (!entry.is_object() || entry.value("status", "") != "ok")
+        {
+            continue;
+        }
+        auto building = load_building(entry, "/buildings/" + std::to_string(i), out_dir);
+        if (!building)
+        {
+            return building.status;
+        }
+        loaded.push_back(std::move(*building));
+    }
+    std::vector<BuildingOutput> buildings;
+    for (const LoadedBuilding& building : loaded)
+    {
+        BuildingOutput output;
+        output.id = building.id;
+        output.attributes = building.attributes;
+        for (std::size_t k = 0; k < building.lods.size(); ++k)
+        {
+            output.lods.push_back(
+                {&building.lods[k].mesh, building.lods[k].face_region, {}, building.errors[k]});
+        }
+        buildings.push_back(std::move(output));
+    }
+
+    OrderedJson outputs = OrderedJson::object();
+    outputs["cityjson"] = nullptr;
+    outputs["cityjsonseq"] = nullptr;
+    outputs["tileset"] = nullptr;
+    outputs["tiles"] = OrderedJson::array();
+    if (wants(config, config::OutputFormat::cityjson))
+    {
+        auto written = write_cityjson(out_dir / kCityJson, buildings, *georef);
+        if (!written)
+        {
+            return written.status;
+        }
+        outputs["cityjson"] = kCityJson;
+    }
+    if (wants(config, config::OutputFormat::cityjsonseq))
+    {
+        auto written = write_cityjson_seq(out_dir / kCityJsonSeq, buildings, *georef);
+        if (!written)
+        {
+            return written.status;
+        }
+        outputs["cityjsonseq"] = kCityJsonSeq;
+    }
+    // A tileset needs a building: a run without one lists no tileset rather than an empty tree.
+    if (wants(config, config::OutputFormat::tiles3d) && !buildings.empty())
+    {
+        Tiles3dOptions options;
+        options.to_wgs84 = wgs84_of(*georef);
+        auto written = write_3dtiles(out_dir / kTilesFolder, buildings, *georef, options);
+        if (!written)
+        {
+            return written.status;
+        }
+        for (const std::string& file : written->files)
+        {
+            outputs["tiles"].push_back(std::string(kTilesFolder) + "/" + file);
+        }
+        outputs["tileset"] = std::string(kTilesFolder) + "/tileset.json";
+    }
+    outputs["report"] = nullptr;
+    outputs["report_files"] = OrderedJson::array();
+    manifest["outputs"] = outputs;
+    auto report = write_report(manifest, loaded, out_dir);
+    if (!report)
+    {
+        return report.status;
+    }
+    outputs["report"] = report->front();
+    outputs["report_files"] =
+        OrderedJson(std::vector<std::string>(report->begin() + 1, report->end()));
+    manifest["outputs"] = std::move(outputs);
+    return Status::success();
+}
+
+}  // namespace detail
+
+Result<std::string> write_city_outputs(std::string_view manifest_json,
+                                       const std::filesystem::path& out_dir,
+                                       const config::RunConfig& config)
+{
+    auto manifest = nlohmann::ordered_json::parse(manifest_json, nullptr, false);
+    if (manifest.is_discarded())
+    {
+        return Status::error(Errc::parse_error, "manifest: not valid JSON");
+    }
+    if (Status written = detail::write_city_outputs(manifest, out_dir, config); !written)
+    {
+        return written;
+    }
+    return detail::dump_manifest(manifest);
+}
+
+}  // namespace citylod::scheduler

@@ -1,0 +1,310 @@
+// `citylod run --formats obj,ply,glb,cityjson,cityjsonseq,3dtiles` on the bundled sample city:
+// every output is checked with a real validator (the CityJSON 2.0 and 3D Tiles 1.1 JSON Schemas,
+// the Khronos glTF Validator), holds every building of the manifest once, and comes out
+// byte-identical for one and two threads and after a resumed run.
+
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.h"
+
+namespace citylod
+{
+namespace
+{
+
+using nlohmann::json;
+using testing::read_text;
+using testing::run_command;
+using testing::TempDir;
+
+const std::filesystem::path kSource = CITYLOD_SOURCE_DIR;
+const std::filesystem::path kSchemas = kSource / "tests/data/schemas";
+const std::filesystem::path kCity = kSource / "data/sample/city";
+
+std::string sh_quote(const std::filesystem::path& path)
+{
+    return "'" + path.string() + "'";
+}
+
+// A shell command's exit code and output (stdout and stderr together).
+testing::CommandResult shell(const std::string& command, const TempDir& scratch)
+{
+    const auto out = scratch / "shell.txt";
+    const int status = std::system((command + " >" + sh_quote(out) + " 2>&1").c_str());
+    testing::CommandResult result;
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    result.out = read_text(out);
+    return result;
+}
+
+std::string run_flags(const std::filesystem::path& out, int threads)
+{
+    return "run --input " + sh_quote(kCity) + " --footprints " +
+           sh_quote(kCity / "footprints.gpkg") + " --out " + sh_quote(out) +
+           " --formats obj,ply,glb,cityjson,cityjsonseq,3dtiles" + " --progress none --threads " +
+           std::to_string(threads);
+}
+
+// Every file below \p folder that does not hold timings (relative path -> bytes).
+std::map<std::string, std::string> outputs_without_timing(const std::filesystem::path& folder)
+{
+    std::map<std::string, std::string> files;
+    for (const auto& item : std::filesystem::recursive_directory_iterator(folder))
+    {
+        const std::string name = std::filesystem::relative(item.path(), folder).string();
+        if (item.is_regular_file() && name != "manifest.json" && name != "report_files/timing.js" &&
+            name.rfind("journal", 0) != 0)
+        {
+            files[name] = read_text(item.path());
+        }
+    }
+    return files;
+}
+
+// The folder holding node_modules/gltf-validator, installed by the project's script when missing.
+std::string gltf_validator(const TempDir& scratch)
+{
+    std::filesystem::path dir;
+    if (const char* env = std::getenv("GLTF_VALIDATOR_DIR"))
+    {
+        dir = env;
+    }
+    else if (const char* cache = std::getenv("XDG_CACHE_HOME"))
+    {
+        dir = std::filesystem::path(cache) / "citylod/gltf-validator";
+    }
+    else
+    {
+        const char* home = std::getenv("HOME");
+        dir = std::filesystem::path(home != nullptr ? home : "/tmp") /
+              ".cache/citylod/gltf-validator";
+    }
+    if (!std::filesystem::exists(dir / "node_modules/gltf-validator/package.json"))
+    {
+        shell(sh_quote(kSource / "scripts/install-gltf-validator.sh"), scratch);
+    }
+    return std::filesystem::exists(dir / "node_modules/gltf-validator/package.json") ? dir.string()
+                                                                                     : "";
+}
+
+class SampleCityOutputs : public ::testing::Test
+{
+protected:
+    static void SetUpTestSuite()
+    {
+        scratch_ = new TempDir;
+        if (!std::filesystem::exists(kCity / "footprints.gpkg"))
+        {
+            return;
+        }
+        const auto result = run_command(run_flags(*scratch_ / "two", 2), *scratch_);
+        run_exit_ = result.exit_code;
+        run_error_ = result.err;
+    }
+    static void TearDownTestSuite()
+    {
+        delete scratch_;
+        scratch_ = nullptr;
+    }
+    void SetUp() override
+    {
+        ASSERT_TRUE(std::filesystem::exists(kCity / "footprints.gpkg"))
+            << "the sample city is part of the repository: " << kCity;
+        ASSERT_EQ(run_exit_, 0) << run_error_;
+        std::ifstream in(out() / "manifest.json");
+        manifest_ = json::parse(in);
+        for (const auto& building : manifest_["buildings"])
+        {
+            if (building["status"] == "ok")
+            {
+                ok_ids_.insert(building["id"].get<std::string>());
+            }
+        }
+        ASSERT_GT(ok_ids_.size(), 1U);
+    }
+    static std::filesystem::path out() { return *scratch_ / "two"; }
+
+    static TempDir* scratch_;
+    static int run_exit_;
+    static std::string run_error_;
+    json manifest_;
+    std::set<std::string> ok_ids_;
+};
+
+TempDir* SampleCityOutputs::scratch_ = nullptr;
+int SampleCityOutputs::run_exit_ = -1;
+std::string SampleCityOutputs::run_error_;
+
+TEST_F(SampleCityOutputs, ManifestListsTheCityFilesAndTheyExist)
+{
+    const json& outputs = manifest_["outputs"];
+    EXPECT_EQ(outputs["cityjson"], "city.city.json");
+    EXPECT_EQ(outputs["cityjsonseq"], "city.city.jsonl");
+    EXPECT_EQ(outputs["tileset"], "tiles/tileset.json");
+    EXPECT_EQ(outputs["report"], "report.html");
+    std::vector<std::string> files{"city.city.json", "city.city.jsonl", "report.html"};
+    for (const char* key : {"tiles", "report_files"})
+    {
+        for (const auto& file : outputs[key])
+        {
+            files.push_back(file.get<std::string>());
+        }
+    }
+    for (const auto& building : manifest_["buildings"])
+    {
+        for (const auto& lod : building["lods"])
+        {
+            std::set<std::string> extensions;
+            for (const auto& file : lod["files"])
+            {
+                files.push_back(file.get<std::string>());
+                extensions.insert(
+                    std::filesystem::path(file.get<std::string>()).extension().string());
+            }
+            EXPECT_EQ(extensions, (std::set<std::string>{".obj", ".ply", ".glb"}));
+        }
+        if (building["status"] == "ok")
+        {
+            files.push_back(building["surfaces"].get<std::string>());
+        }
+    }
+    for (const std::string& file : files)
+    {
+        EXPECT_TRUE(std::filesystem::is_regular_file(out() / file)) << file;
+    }
+    const auto check = shell("python3 " + sh_quote(kSchemas / "validate_json.py") + " " +
+                                 sh_quote(kSource / "docs/manifest.schema.json") + " " +
+                                 sh_quote(out() / "manifest.json"),
+                             *scratch_);
+    EXPECT_EQ(check.exit_code, 0) << check.out;
+}
+
+TEST_F(SampleCityOutputs, CityJsonIsSchemaValidWithEveryBuildingOnce)
+{
+    const auto check = shell("python3 " + sh_quote(kSchemas / "validate_json.py") + " " +
+                                 sh_quote(kSchemas / "cityjson-2.0/cityjson.schema.json") + " " +
+                                 sh_quote(out() / "city.city.json"),
+                             *scratch_);
+    EXPECT_EQ(check.exit_code, 0) << check.out;
+    std::ifstream in(out() / "city.city.json");
+    const json city = json::parse(in);
+    std::set<std::string> ids;
+    for (const auto& [id, object] : city["CityObjects"].items())
+    {
+        EXPECT_EQ(object["type"], "Building") << id;
+        EXPECT_FALSE(object["geometry"].empty()) << id;
+        ids.insert(id);
+    }
+    EXPECT_EQ(ids, ok_ids_);
+    EXPECT_EQ(city["CityObjects"].size(), ok_ids_.size());
+    EXPECT_EQ(city["metadata"]["referenceSystem"],
+              "https://www.opengis.net/def/crs/EPSG/0/" +
+                  std::to_string(manifest_["crs"]["epsg"].get<int>()));
+}
+
+TEST_F(SampleCityOutputs, CityJsonSeqHeaderAndFeaturesAreSchemaValid)
+{
+    std::istringstream lines(read_text(out() / "city.city.jsonl"));
+    std::string line;
+    std::getline(lines, line);
+    testing::write_text(*scratch_ / "header.json", line);
+    std::string features;
+    std::multiset<std::string> ids;
+    for (int n = 0; std::getline(lines, line); ++n)
+    {
+        const auto file = *scratch_ / ("feature" + std::to_string(n) + ".json");
+        testing::write_text(file, line);
+        features += " " + sh_quote(file);
+        ids.insert(json::parse(line)["id"].get<std::string>());
+    }
+    EXPECT_EQ(std::set<std::string>(ids.begin(), ids.end()), ok_ids_);
+    EXPECT_EQ(ids.size(), ok_ids_.size());
+    const std::string validate = "python3 " + sh_quote(kSchemas / "validate_json.py") + " ";
+    auto check = shell(validate + sh_quote(kSchemas / "cityjson-2.0/cityjson.schema.json") + " " +
+                           sh_quote(*scratch_ / "header.json"),
+                       *scratch_);
+    EXPECT_EQ(check.exit_code, 0) << check.out;
+    check =
+        shell(validate + sh_quote(kSchemas / "cityjson-2.0/cityjsonfeature.schema.json") + features,
+              *scratch_);
+    EXPECT_EQ(check.exit_code, 0) << check.out;
+}
+
+TEST_F(SampleCityOutputs, TilesetIsValidAndHoldsEveryBuildingOnce)
+{
+    const auto check = shell("python3 " + sh_quote(kSchemas / "validate_tileset.py") +
+                                 " --strict " + sh_quote(out() / "tiles/tileset.json"),
+                             *scratch_);
+    EXPECT_EQ(check.exit_code, 0) << check.out;
+    std::ifstream in(out() / "tiles/tileset.json");
+    const json tileset = json::parse(in);
+    EXPECT_EQ(tileset["asset"]["version"], "1.1");
+    EXPECT_EQ(tileset["root"]["transform"].size(), 16U) << "georeferenced: ENU -> ECEF";
+    std::multiset<std::string> ids;
+    for (const auto& child : tileset["root"]["children"])
+    {
+        ids.insert(child["extras"]["id"].get<std::string>());
+    }
+    EXPECT_EQ(std::set<std::string>(ids.begin(), ids.end()), ok_ids_);
+    EXPECT_EQ(ids.size(), ok_ids_.size());
+}
+
+TEST_F(SampleCityOutputs, GltfValidatorAcceptsEveryGlb)
+{
+    const std::string validator = gltf_validator(*scratch_);
+    ASSERT_FALSE(validator.empty())
+        << "the Khronos glTF Validator could not be installed (scripts/install-gltf-validator.sh "
+           "needs node and npm)";
+    std::string files;
+    std::size_t count = 0;
+    for (const auto& item : std::filesystem::recursive_directory_iterator(out()))
+    {
+        if (item.path().extension() == ".glb")
+        {
+            files += " " + sh_quote(item.path());
+            ++count;
+        }
+    }
+    // Per building and LOD once under buildings/ and once as a tile, plus the reassembled tiles.
+    std::size_t lods = 0;
+    for (const auto& building : manifest_["buildings"])
+    {
+        lods += building["lods"].size();
+    }
+    EXPECT_GE(count, 2 * lods);
+    const auto check = shell("GLTF_VALIDATOR_DIR=" + sh_quote(validator) + " node " +
+                                 sh_quote(kSchemas / "validate_gltf.cjs") + files,
+                             *scratch_);
+    EXPECT_EQ(check.exit_code, 0) << check.out;
+}
+
+TEST_F(SampleCityOutputs, OneThreadAndAResumedRunGiveTheSameBytes)
+{
+    const auto one = *scratch_ / "one";
+    const auto result = run_command(run_flags(one, 1), *scratch_);
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    const auto reference = outputs_without_timing(out());
+    EXPECT_EQ(outputs_without_timing(one), reference);
+
+    // Resume: the city files and one building's files are gone; the journal has the rest.
+    for (const char* file :
+         {"city.city.json", "city.city.jsonl", "tiles/tileset.json", "report.html"})
+    {
+        std::filesystem::remove(one / file);
+    }
+    const std::filesystem::path first = manifest_["buildings"][0]["surfaces"].get<std::string>();
+    ASSERT_EQ(first.parent_path().parent_path(), "buildings");
+    std::filesystem::remove_all(one / first.parent_path());
+    const auto resumed = run_command(run_flags(one, 2), *scratch_);
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+    EXPECT_EQ(outputs_without_timing(one), reference);
+}
+
+}  // namespace
+}  // namespace citylod
