@@ -19,36 +19,6 @@ namespace
 
 using Json = nlohmann::json;
 
-std::string escape(std::string_view text)
-{
-    std::string out;
-    out.reserve(text.size());
-    for (const char c : text)
-    {
-        switch (c)
-        {
-            case '&':
-                out += "&amp;";
-                break;
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
-            case '"':
-                out += "&quot;";
-                break;
-            case '\'':
-                out += "&#39;";
-                break;
-            default:
-                out.push_back(c);
-        }
-    }
-    return out;
-}
-
 std::string number(double value, const char* format = "%.4g")
 {
     if (!std::isfinite(value))
@@ -238,7 +208,7 @@ std::string cell(const std::string& html, const std::string& sort_value, const c
         out += css;
         out += "\"";
     }
-    out += " data-v=\"" + escape(sort_value) + "\">" + html + "</td>";
+    out += " data-v=\"" + detail::escape_html(sort_value) + "\">" + html + "</td>";
     return out;
 }
 
@@ -319,17 +289,18 @@ Result<std::string> render_run_report(std::string_view manifest_json,
 
     std::string html;
     html += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" +
-            escape(options.title) + "</title><style>" + kStyle + "</style></head><body>\n";
-    html += "<h1>" + escape(options.title) + "</h1>\n";
+            detail::escape_html(options.title) + "</title><style>" + kStyle +
+            "</style></head><body>\n";
+    html += "<h1>" + detail::escape_html(options.title) + "</h1>\n";
     html += "<table class=\"summary\">";
     const auto summary = [&](const std::string& name, const std::string& value)
-    { html += "<tr><td>" + escape(name) + "</td><td>" + value + "</td></tr>"; };
+    { html += "<tr><td>" + detail::escape_html(name) + "</td><td>" + value + "</td></tr>"; };
     for (const char* key : {"run_id", "tool_version"})
     {
         const std::string value = text_at(manifest, key);
         if (!value.empty())
         {
-            summary(key, escape(value));
+            summary(key, detail::escape_html(value));
         }
     }
     // The scheduler's manifest has crs as an object {input, epsg, ...}; plain text is accepted too.
@@ -343,7 +314,7 @@ Result<std::string> render_run_report(std::string_view manifest_json,
         }
         if (!value.empty())
         {
-            summary("crs", escape(value));
+            summary("crs", detail::escape_html(value));
         }
     }
     summary("buildings", std::to_string(rows->size()) + " (" + std::to_string(ok) + " ok, " +
@@ -398,8 +369,8 @@ Result<std::string> render_run_report(std::string_view manifest_json,
     for (const Row& row : *rows)
     {
         html += row.status == "ok" ? "<tr>" : "<tr class=\"failed\">";
-        html += cell(escape(row.id), row.id, "id");
-        html += cell(escape(row.status.empty() ? "?" : row.status), row.status, "st");
+        html += cell(detail::escape_html(row.id), row.id, "id");
+        html += cell(detail::escape_html(row.status.empty() ? "?" : row.status), row.status, "st");
         html += numeric_cell(row.faces_in, count(row.faces_in));
         for (std::size_t k = 0; k < max_lods; ++k)
         {
@@ -415,7 +386,7 @@ Result<std::string> render_run_report(std::string_view manifest_json,
         }
         if (late_timing)
         {
-            html += "<td class=\"time\" data-v=\"\" data-time-id=\"" + escape(row.id) +
+            html += "<td class=\"time\" data-v=\"\" data-time-id=\"" + detail::escape_html(row.id) +
                     "\">&ndash;</td>";
         }
         else
@@ -429,7 +400,7 @@ Result<std::string> render_run_report(std::string_view manifest_json,
                 std::any_of(options.views.begin(), options.views.end(),
                             [&](const RunReportView& view) { return view.id == row.id; });
             html += cell(viewable ? "<a href=\"#view-title\" class=\"view3d\" data-id=\"" +
-                                        escape(row.id) + "\">view</a>"
+                                        detail::escape_html(row.id) + "\">view</a>"
                                   : std::string("&ndash;"),
                          "");
         }
@@ -446,7 +417,7 @@ Result<std::string> render_run_report(std::string_view manifest_json,
             }
             html += cell(view, "");
         }
-        html += cell(escape(row.error), row.error, "err");
+        html += cell(detail::escape_html(row.error), row.error, "err");
         html += "</tr>\n";
     }
     html += "</tbody></table>\n";
@@ -461,7 +432,7 @@ Result<std::string> render_run_report(std::string_view manifest_json,
     }
     if (late_timing)
     {
-        html += "<script src=\"" + escape(options.timing_script) + "\"></script>\n";
+        html += "<script src=\"" + detail::escape_html(options.timing_script) + "\"></script>\n";
     }
     html += "<script>";
     html += kScript;

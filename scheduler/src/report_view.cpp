@@ -117,32 +117,6 @@ constexpr const char* kViewer = R"JS(
 })();
 )JS";
 
-std::string escape_html(const std::string& text)
-{
-    std::string out;
-    for (const char c : text)
-    {
-        switch (c)
-        {
-            case '&':
-                out += "&amp;";
-                break;
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
-            case '"':
-                out += "&quot;";
-                break;
-            default:
-                out.push_back(c);
-        }
-    }
-    return out;
-}
-
 // JSON text safe inside a <script> element ("</script>" cannot end it).
 std::string script_json(const Json& value)
 {
@@ -163,6 +137,36 @@ std::string script_json(const Json& value)
 }
 
 }  // namespace
+
+std::string escape_html(std::string_view text)
+{
+    std::string out;
+    out.reserve(text.size());
+    for (const char c : text)
+    {
+        switch (c)
+        {
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            case '\'':
+                out += "&#39;";
+                break;
+            default:
+                out.push_back(c);
+        }
+    }
+    return out;
+}
 
 Result<std::vector<std::string>> vendor_three(const std::filesystem::path& dir)
 {

@@ -4,6 +4,7 @@
 #include "citylod/core/io.h"
 #include "citylod/synth/building.h"
 
+#include "cli_cities.h"
 #include "cli_runner.h"
 
 namespace citylod
@@ -11,13 +12,9 @@ namespace citylod
 namespace
 {
 
+using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
-
-std::string quoted(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
 
 TEST(Cli, VersionAndHelp)
 {

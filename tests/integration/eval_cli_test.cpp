@@ -6,6 +6,7 @@
 #include "citylod/core/io.h"
 #include "citylod/synth/building.h"
 
+#include "cli_cities.h"
 #include "cli_runner.h"
 
 namespace citylod
@@ -13,13 +14,9 @@ namespace citylod
 namespace
 {
 
+using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
-
-std::string quoted(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
 
 // Planes in the format `citylod segment --planes` writes, world coordinates.
 std::string planes_file_text(const synth::SyntheticBuilding& building, const Vec3d& offset)

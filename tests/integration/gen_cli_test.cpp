@@ -5,6 +5,7 @@
 
 #include "citylod/core/io.h"
 
+#include "cli_cities.h"
 #include "cli_runner.h"
 
 namespace citylod
@@ -12,14 +13,10 @@ namespace citylod
 namespace
 {
 
+using testing::quoted;
 using testing::read_text;
 using testing::run_command;
 using testing::TempDir;
-
-std::string quoted(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
 
 TEST(GenCli, ShapeWritesNoisyTruthAndPlanesLikeSegment)
 {

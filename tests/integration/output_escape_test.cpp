@@ -11,6 +11,7 @@
 
 #include "citylod/core/io.h"
 
+#include "cli_cities.h"
 #include "cli_runner.h"
 
 namespace citylod
@@ -19,34 +20,9 @@ namespace
 {
 
 using nlohmann::json;
+using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
-
-std::string quoted(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
-
-// Two closed square pyramids 50 m apart: two buildings by connected components.
-void write_city(const std::filesystem::path& path)
-{
-    std::string text;
-    for (int k = 0; k < 2; ++k)
-    {
-        const std::string x0 = std::to_string(50 * k);
-        const std::string x1 = std::to_string(50 * k + 15);
-        text += "v " + x0 + " 0 0\nv " + x1 + " 0 0\nv " + x1 + " 15 0\nv " + x0 + " 15 0\n";
-        text += "v " + std::to_string(50 * k + 7) + ".5 7.5 8\n";
-        const int b = 5 * k;
-        for (const auto& face : {std::array{1, 2, 5}, std::array{2, 3, 5}, std::array{3, 4, 5},
-                                 std::array{4, 1, 5}, std::array{1, 4, 3}, std::array{1, 3, 2}})
-        {
-            text += "f " + std::to_string(face[0] + b) + " " + std::to_string(face[1] + b) + " " +
-                    std::to_string(face[2] + b) + "\n";
-        }
-    }
-    testing::write_text(path, text);
-}
 
 // Buildings this small would be taken as clutter by the derived area threshold.
 const char* const kFlags =
@@ -66,7 +42,7 @@ std::size_t file_count(const std::filesystem::path& folder)
 TEST(OutputEscape, SymlinkedSubfolderInTheOutputIsRefusedBeforeAnyWrite)
 {
     TempDir dir;
-    write_city(dir / "city.obj");
+    testing::write_pyramids(dir / "city.obj");
     std::filesystem::create_directories(dir / "elsewhere");
     std::filesystem::create_directories(dir / "out");
     std::filesystem::create_directory_symlink(dir / "elsewhere", dir / "out/buildings");
@@ -89,7 +65,7 @@ TEST(OutputEscape, SymlinkedSubfolderInTheOutputIsRefusedBeforeAnyWrite)
 TEST(OutputEscape, SymlinkPlacedBeforeAResumeIsRefused)
 {
     TempDir dir;
-    write_city(dir / "city.obj");
+    testing::write_pyramids(dir / "city.obj");
     const std::string command =
         "run --input " + quoted(dir / "city.obj") + " --out " + quoted(dir / "out") + kFlags;
     ASSERT_EQ(run_command(command, dir).exit_code, 0);
@@ -140,7 +116,7 @@ TEST(OutputEscape, SymlinkPlacedBeforeAResumeIsRefused)
 TEST(OutputEscape, JournalEntryNamingOutsideFilesIsNotReused)
 {
     TempDir dir;
-    write_city(dir / "city.obj");
+    testing::write_pyramids(dir / "city.obj");
     const std::string command =
         "run --input " + quoted(dir / "city.obj") + " --out " + quoted(dir / "out") + kFlags;
     ASSERT_EQ(run_command(command, dir).exit_code, 0);

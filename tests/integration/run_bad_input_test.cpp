@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_cities.h"
 #include "cli_runner.h"
 
 namespace citylod
@@ -21,34 +22,9 @@ namespace
 {
 
 using nlohmann::json;
+using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
-
-std::string quoted(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
-
-// Two closed square pyramids 50 m apart: two buildings by connected components.
-void write_city(const std::filesystem::path& path)
-{
-    std::string text;
-    for (int k = 0; k < 2; ++k)
-    {
-        const std::string x0 = std::to_string(50 * k);
-        const std::string x1 = std::to_string(50 * k + 15);
-        text += "v " + x0 + " 0 0\nv " + x1 + " 0 0\nv " + x1 + " 15 0\nv " + x0 + " 15 0\n";
-        text += "v " + std::to_string(50 * k + 7) + ".5 7.5 8\n";
-        const int b = 5 * k;
-        for (const auto& face : {std::array{1, 2, 5}, std::array{2, 3, 5}, std::array{3, 4, 5},
-                                 std::array{4, 1, 5}, std::array{1, 4, 3}, std::array{1, 3, 2}})
-        {
-            text += "f " + std::to_string(face[0] + b) + " " + std::to_string(face[1] + b) + " " +
-                    std::to_string(face[2] + b) + "\n";
-        }
-    }
-    testing::write_text(path, text);
-}
 
 // Buildings this small would be taken as clutter by the derived area threshold.
 const char* const kFlags =
@@ -111,7 +87,7 @@ class RunBadConfig : public ::testing::TestWithParam<BadConfig>
 TEST_P(RunBadConfig, UsageExitAndOneLineNamingTheJsonPath)
 {
     TempDir dir;
-    write_city(dir / "city.obj");
+    testing::write_pyramids(dir / "city.obj");
     testing::write_text(dir / "city.json", GetParam().document);
     const auto result = run_command("run " + quoted(dir / "city.json") + " --progress none", dir);
     EXPECT_EQ(result.exit_code, 2) << result.err;
@@ -139,7 +115,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(RunUnwritableOutput, FolderUnderARegularFileOrInProc)
 {
     TempDir dir;
-    write_city(dir / "city.obj");
+    testing::write_pyramids(dir / "city.obj");
     testing::write_text(dir / "file.txt", "x");
     for (const std::filesystem::path& out :
          {dir / "file.txt/out", std::filesystem::path("/proc/citylod-out")})
@@ -160,7 +136,7 @@ TEST(RunUnwritableOutput, FolderUnderARegularFileOrInProc)
 TEST(RunUnwritableOutput, ReadOnlyFileSystem)
 {
     TempDir dir;
-    write_city(dir / "city.obj");
+    testing::write_pyramids(dir / "city.obj");
     const Mount readonly(dir / "ro", MS_RDONLY, "size=64k");
     if (!readonly.mounted())
     {
@@ -190,7 +166,7 @@ TEST(RunUnwritableOutput, ReadOnlyFileSystem)
 TEST(RunFullDisk, DiskFillingDuringARunLeavesNoPartialFile)
 {
     TempDir dir;
-    write_city(dir / "city.obj");
+    testing::write_pyramids(dir / "city.obj");
     const Mount disk(dir / "disk", 0, "size=24k");
     if (!disk.mounted())
     {

@@ -12,6 +12,7 @@
 #include "citylod/core/io.h"
 #include "citylod/synth/building.h"
 
+#include "cli_cities.h"
 #include "cli_runner.h"
 #include "json_schema.h"
 
@@ -21,45 +22,16 @@ namespace
 {
 
 using nlohmann::json;
+using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
-
-std::string quoted(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
 
 // Three synthetic houses 40 m apart in one OBJ: three connected components.
 void write_city(const std::filesystem::path& path, int houses = 3)
 {
-    Mesh city;
     const synth::Shape shapes[] = {synth::Shape::gable, synth::Shape::flat, synth::Shape::hip,
                                    synth::Shape::l_shape};
-    for (int i = 0; i < houses; ++i)
-    {
-        synth::BuildingSpec spec;
-        spec.shape = shapes[i % 4];
-        spec.edge_length_m = 1.0;
-        spec.noise_ratio = 0.1;
-        spec.seed = static_cast<std::uint64_t>(3 + i);
-        const Mesh house = synth::make_building(spec).noisy;
-        std::vector<VertexHandle> map(house.n_vertices());
-        for (auto v : house.vertices())
-        {
-            map[static_cast<std::size_t>(v.idx())] =
-                city.add_vertex(house.point(v) + Vec3d(40.0 * static_cast<double>(i), 0.0, 0.0));
-        }
-        for (auto f : house.faces())
-        {
-            std::vector<VertexHandle> corners;
-            for (auto v : house.fv_range(f))
-            {
-                corners.push_back(map[static_cast<std::size_t>(v.idx())]);
-            }
-            city.add_face(corners);
-        }
-    }
-    ASSERT_TRUE(write_mesh(city, path).ok());
+    testing::write_houses(path, houses, shapes, 0.1, 3);
 }
 
 json read_json(const std::filesystem::path& path)

@@ -8,6 +8,7 @@
 
 #include "citylod/core/io.h"
 
+#include "cli_cities.h"
 #include "cli_runner.h"
 
 namespace citylod
@@ -15,13 +16,9 @@ namespace citylod
 namespace
 {
 
+using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
-
-std::string quoted(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
 
 TEST(CliSplit, WritesEveryBuildingOfATiledExport)
 {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_cities.h"
 #include "cli_runner.h"
 #include "output_tree.h"
 
@@ -17,13 +18,9 @@ namespace
 {
 
 using testing::output_files;
+using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
-
-std::string quoted(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
 
 const std::filesystem::path kSample =
     std::filesystem::path(CITYLOD_SOURCE_DIR) / "data/sample/city";

@@ -29,10 +29,9 @@ int run_config(ConfigOptions& options)
         std::fputs(config::commented_defaults().c_str(), stdout);
         return kExitOk;
     }
-    auto config = options.flags.load();
+    const auto config = options.flags.load_or_log(/*for_run=*/false);
     if (!config)
     {
-        spdlog::error("{}", config.status.detail);
         return kExitUsage;
     }
     std::fputs((config::to_json(*config).dump(2) + "\n").c_str(), stdout);

@@ -24,15 +24,9 @@ struct MergeOptions
 
 int run_merge(MergeOptions& options)
 {
-    auto config = options.flags.load();
+    const auto config = options.flags.load_or_log(/*for_run=*/true);
     if (!config)
     {
-        spdlog::error("{}", config.status.detail);
-        return kExitUsage;
-    }
-    if (Status status = config::validate_for_run(*config); !status)
-    {
-        spdlog::error("{}", status.detail);
         return kExitUsage;
     }
     std::string source;

@@ -28,15 +28,9 @@ struct PlanOptions
 
 int run_plan(PlanOptions& options)
 {
-    auto config = options.flags.load();
+    const auto config = options.flags.load_or_log(/*for_run=*/true);
     if (!config)
     {
-        spdlog::error("{}", config.status.detail);
-        return kExitUsage;
-    }
-    if (Status status = config::validate_for_run(*config); !status)
-    {
-        spdlog::error("{}", status.detail);
         return kExitUsage;
     }
     auto city = open_city(*config);

@@ -65,15 +65,9 @@ constexpr std::size_t kFailuresListed = 20;
 
 int run_run(RunOptions& options)
 {
-    auto config = options.flags.load();
+    const auto config = options.flags.load_or_log(/*for_run=*/true);
     if (!config)
     {
-        spdlog::error("{}", config.status.detail);
-        return kExitUsage;
-    }
-    if (Status status = config::validate_for_run(*config); !status)
-    {
-        spdlog::error("{}", status.detail);
         return kExitUsage;
     }
     scheduler::RunContext context;

@@ -26,10 +26,9 @@ struct StatusOptions
 int run_status(StatusOptions& options)
 {
     // Only the output folder is needed: status reads the plan and the records, never the inputs.
-    auto config = options.flags.load();
+    const auto config = options.flags.load_or_log(/*for_run=*/false);
     if (!config)
     {
-        spdlog::error("{}", config.status.detail);
         return kExitUsage;
     }
     std::string source;

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include <spdlog/spdlog.h>
+
 namespace citylod::cli
 {
 namespace
@@ -136,6 +138,22 @@ Result<config::RunConfig> RunFlags::load() const
         return config.status;
     }
     return config;
+}
+
+std::optional<config::RunConfig> RunFlags::load_or_log(bool for_run) const
+{
+    auto config = load();
+    if (!config)
+    {
+        spdlog::error("{}", config.status.detail);
+        return std::nullopt;
+    }
+    if (Status status = for_run ? config::validate_for_run(*config) : Status::success(); !status)
+    {
+        spdlog::error("{}", status.detail);
+        return std::nullopt;
+    }
+    return std::move(*config);
 }
 
 }  // namespace citylod::cli

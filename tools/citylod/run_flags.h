@@ -3,6 +3,7 @@
 // each flag an override of one config field, so a flag and the config always mean the same thing.
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,10 @@ public:
     void add_to(CLI::App& command);
     //! The config file (if any) with every given flag applied, validated.
     [[nodiscard]] Result<config::RunConfig> load() const;
+    //! load(), then for the commands that process the city (\p for_run) also
+    //! config::validate_for_run. A problem is logged as one line and gives nullopt: the command
+    //! exits with kExitUsage.
+    [[nodiscard]] std::optional<config::RunConfig> load_or_log(bool for_run) const;
 
 private:
     [[nodiscard]] Result<std::vector<config::Override>> overrides() const;

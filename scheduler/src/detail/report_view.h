@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "citylod/core/mesh.h"
@@ -15,6 +16,9 @@
 
 namespace citylod::scheduler::detail
 {
+
+//! \p text with the HTML special characters as entities, for element text and quoted attributes.
+[[nodiscard]] std::string escape_html(std::string_view text);
 
 //! The three.js files a view page loads, in order, relative to the asset folder.
 inline constexpr const char* kThreeScripts[] = {"three.min.js", "OrbitControls.js"};

@@ -21,31 +21,14 @@ namespace
 {
 
 using nlohmann::json;
+using testing::quiet_context;
 using testing::Sabotage;
+using testing::small_config;
 using testing::TempDir;
 using testing::TestBuilding;
 using testing::TestCity;
 
 const std::filesystem::path kDocs = std::filesystem::path(CITYLOD_SOURCE_DIR) / "docs";
-
-config::RunConfig small_config(const std::filesystem::path& out, int threads = 2)
-{
-    config::RunConfig config;
-    config.input.path = "unused";  // the City is given directly
-    config.output.folder = out;
-    config.threads = threads;
-    config.lods = {{LodTarget::Kind::ratio, 0.3}, {LodTarget::Kind::automatic, 0.0}};
-    config.simplify.filter.iterations = 3;
-    return config;
-}
-
-RunContext quiet_context()
-{
-    RunContext context;
-    context.tool_version = "test";
-    context.progress = ProgressMode::none;
-    return context;
-}
 
 json read_manifest(const std::filesystem::path& out)
 {

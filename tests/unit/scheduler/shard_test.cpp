@@ -21,6 +21,8 @@ namespace
 {
 
 using nlohmann::json;
+using testing::quiet_context;
+using testing::small_config;
 using testing::TempDir;
 using testing::TestBuilding;
 using testing::TestCity;
@@ -131,25 +133,6 @@ TEST(Shard, ArraySyntaxJoinsRunsIntoRanges)
 
 // --- shards over a real (in-test) city ---
 
-config::RunConfig shard_config(const std::filesystem::path& out, int threads = 2)
-{
-    config::RunConfig config;
-    config.input.path = "unused";  // the City is given directly
-    config.output.folder = out;
-    config.threads = threads;
-    config.lods = {{LodTarget::Kind::ratio, 0.3}, {LodTarget::Kind::automatic, 0.0}};
-    config.simplify.filter.iterations = 3;
-    return config;
-}
-
-RunContext quiet_context()
-{
-    RunContext context;
-    context.tool_version = "test";
-    context.progress = ProgressMode::none;
-    return context;
-}
-
 std::vector<TestBuilding> five_buildings()
 {
     return {{"b1", "T0", synth::Shape::gable},
@@ -198,9 +181,9 @@ TEST(Shard, ShardsAreDisjointCoverTheCityAndMergeIntoTheLocalManifest)
 {
     TempDir dir;
     const TestCity city(dir.path(), five_buildings(), TestCity::local_georeference(), true);
-    ASSERT_TRUE(run_city(shard_config(dir / "local"), city, quiet_context()).ok());
+    ASSERT_TRUE(run_city(small_config(dir / "local"), city, quiet_context()).ok());
 
-    const auto config = shard_config(dir / "cluster");
+    const auto config = small_config(dir / "cluster");
     const auto plan = make_plan(config, city, "test", 3);
     ASSERT_TRUE(plan.ok()) << plan.status.detail;
     ASSERT_TRUE(write_plan(*plan, plan_file(config)).ok());
@@ -250,8 +233,8 @@ TEST(Shard, ARecordDependsOnlyOnThePlanAndTheIndex)
 {
     TempDir dir;
     const TestCity city(dir.path(), five_buildings());
-    const auto one = shard_config(dir / "one", 1);
-    const auto two = shard_config(dir / "two", 2);
+    const auto one = small_config(dir / "one", 1);
+    const auto two = small_config(dir / "two", 2);
     const auto plan = make_plan(one, city, "test", 2);
     ASSERT_TRUE(plan.ok());
     ASSERT_TRUE(run_shard(one, city, *plan, 1, "p", quiet_context()).ok());
@@ -265,7 +248,7 @@ TEST(Shard, ARerunAfterALostShardRecomputesOnlyWhatIsGone)
 {
     TempDir dir;
     const TestCity city(dir.path(), five_buildings());
-    const auto config = shard_config(dir / "out");
+    const auto config = small_config(dir / "out");
     const auto plan = make_plan(config, city, "test", 2);
     ASSERT_TRUE(plan.ok());
     for (int index = 0; index < 2; ++index)
@@ -309,7 +292,7 @@ TEST(Shard, AForeignPlanIsRefusedBeforeAnythingIsWritten)
 {
     TempDir dir;
     const TestCity city(dir.path(), five_buildings());
-    const auto config = shard_config(dir / "out");
+    const auto config = small_config(dir / "out");
     const auto plan = make_plan(config, city, "test", 2);
     ASSERT_TRUE(plan.ok());
     const auto nothing_written = [&]
@@ -359,7 +342,7 @@ TEST(Shard, StatusMarksStaleAndFailedRecords)
                         {{"b1"},
                          {"b2", "T0", synth::Shape::flat, testing::Sabotage::load_error},
                          {"b3", "T1", synth::Shape::hip}});
-    const auto config = shard_config(dir / "out");
+    const auto config = small_config(dir / "out");
     const auto plan = make_plan(config, city, "test", 3);
     ASSERT_TRUE(plan.ok());
     for (int index = 0; index < 3; ++index)

@@ -9,7 +9,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "citylod/config/run_config.h"
 #include "citylod/core/io.h"
+#include "citylod/scheduler/run.h"
 #include "citylod/synth/building.h"
 #include "citylod/tiler/city.h"
 
@@ -211,5 +213,26 @@ private:
     // Keys are fixed at construction, so concurrent increments touch existing atomics only.
     mutable std::map<std::string, std::atomic<int>> loads_of_;
 };
+
+//! A run config for a TestCity (given to run_city directly, so no input path is read): output
+//! into \p out, two LODs, a short filter so the tests stay fast.
+inline config::RunConfig small_config(const std::filesystem::path& out, int threads = 2)
+{
+    config::RunConfig config;
+    config.input.path = "unused";
+    config.output.folder = out;
+    config.threads = threads;
+    config.lods = {{LodTarget::Kind::ratio, 0.3}, {LodTarget::Kind::automatic, 0.0}};
+    config.simplify.filter.iterations = 3;
+    return config;
+}
+
+inline scheduler::RunContext quiet_context()
+{
+    scheduler::RunContext context;
+    context.tool_version = "test";
+    context.progress = scheduler::ProgressMode::none;
+    return context;
+}
 
 }  // namespace citylod::testing

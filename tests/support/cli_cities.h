@@ -1,0 +1,83 @@
+#pragma once
+// Small city inputs the CLI tests run `citylod run` on, and shell quoting of their paths.
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "citylod/core/io.h"
+#include "citylod/synth/building.h"
+
+#include "cli_runner.h"
+
+namespace citylod::testing
+{
+
+//! \p path in single quotes for a shell command line (test paths hold no quote).
+inline std::string quoted(const std::filesystem::path& path)
+{
+    return "'" + path.string() + "'";
+}
+
+//! \p houses noisy synthetic houses 40 m apart in one mesh file, one building per connected
+//! component: house i has shape shapes[i % size] and seed first_seed + i.
+inline void write_houses(const std::filesystem::path& path, int houses,
+                         std::span<const synth::Shape> shapes, double noise_ratio,
+                         std::uint64_t first_seed)
+{
+    Mesh city;
+    for (int i = 0; i < houses; ++i)
+    {
+        synth::BuildingSpec spec;
+        spec.shape = shapes[static_cast<std::size_t>(i) % shapes.size()];
+        spec.edge_length_m = 1.0;
+        spec.noise_ratio = noise_ratio;
+        spec.seed = first_seed + static_cast<std::uint64_t>(i);
+        const Mesh house = synth::make_building(spec).noisy;
+        std::vector<VertexHandle> map(house.n_vertices());
+        for (auto v : house.vertices())
+        {
+            map[static_cast<std::size_t>(v.idx())] =
+                city.add_vertex(house.point(v) + Vec3d(40.0 * static_cast<double>(i), 0.0, 0.0));
+        }
+        for (auto f : house.faces())
+        {
+            std::vector<VertexHandle> corners;
+            for (auto v : house.fv_range(f))
+            {
+                corners.push_back(map[static_cast<std::size_t>(v.idx())]);
+            }
+            city.add_face(corners);
+        }
+    }
+    ASSERT_TRUE(write_mesh(city, path).ok());
+}
+
+//! Two closed square pyramids 50 m apart in one OBJ: two buildings by connected components, small
+//! enough that a run takes well under a second.
+inline void write_pyramids(const std::filesystem::path& path)
+{
+    std::string text;
+    for (int k = 0; k < 2; ++k)
+    {
+        const std::string x0 = std::to_string(50 * k);
+        const std::string x1 = std::to_string(50 * k + 15);
+        text += "v " + x0 + " 0 0\nv " + x1 + " 0 0\nv " + x1 + " 15 0\nv " + x0 + " 15 0\n";
+        text += "v " + std::to_string(50 * k + 7) + ".5 7.5 8\n";
+        const int b = 5 * k;
+        for (const auto& face : {std::array{1, 2, 5}, std::array{2, 3, 5}, std::array{3, 4, 5},
+                                 std::array{4, 1, 5}, std::array{1, 4, 3}, std::array{1, 3, 2}})
+        {
+            text += "f " + std::to_string(face[0] + b) + " " + std::to_string(face[1] + b) + " " +
+                    std::to_string(face[2] + b) + "\n";
+        }
+    }
+    write_text(path, text);
+}
+
+}  // namespace citylod::testing
