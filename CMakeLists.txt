@@ -14,7 +14,17 @@ option(CITYLOD_BUILD_BENCH "Build the Google Benchmark targets under bench/" ON)
 option(CITYLOD_BENCH_PEERS "Build the peer comparison benchmark (CGAL, meshoptimizer; GPL, never installed)" OFF)
 option(CITYLOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CITYLOD_CORE_ONLY "Build only citylod::core and its tests (checks the core stands alone)" OFF)
-option(CITYLOD_FUZZ "Build the libFuzzer targets under fuzz/ (clang; the `fuzz` preset)" OFF)
+option(CITYLOD_FUZZ "Build the libFuzzer targets under fuzz/ (clang; the `asan` preset)" OFF)
+option(CITYLOD_UNITY "Unity build: a few large translation units per target (one-shot builds: CI, make test)" OFF)
+
+# Most of a clean build is parsing the same JSON, OpenMesh, GDAL and GoogleTest headers in every
+# file; batches of 8 parse them once per batch (about half the CPU time). Off for development,
+# where an edit would recompile its whole batch. Names at namespace scope of a .cpp (anonymous
+# namespaces included) must then be unique within their target.
+if(CITYLOD_UNITY)
+    set(CMAKE_UNITY_BUILD ON)
+    set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(CitylodModule)

@@ -7,6 +7,12 @@ WERROR ?= $(if $(CI),ON,OFF)
 CMAKE_FLAGS ?=
 CITYLOD := build/release/tools/citylod
 DEMO_OUT ?= out/demo
+# Unity build (see CMakeLists.txt): on in CI, where every build starts from nothing; off by default
+# so that an edit recompiles one file. `make test UNITY=ON` builds what CI builds.
+UNITY ?= $(if $(CI),ON,OFF)
+# Debug information: full for development; line tables only in CI (backtraces and sanitizer
+# reports keep file:line), which takes a third off the compile time of the template-heavy files.
+DEBUG_INFO ?= $(if $(CI),-g1,-g)
 # Seconds each libFuzzer target runs in `make fuzz`.
 FUZZ_SECONDS ?= 60
 
@@ -18,7 +24,8 @@ bootstrap:
 	@scripts/bootstrap.sh
 
 configure: bootstrap
-	cmake --preset release -DCITYLOD_WERROR=$(WERROR) $(CMAKE_FLAGS)
+	cmake --preset release -DCITYLOD_WERROR=$(WERROR) -DCITYLOD_UNITY=$(UNITY) \
+	    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 $(DEBUG_INFO) -DNDEBUG" $(CMAKE_FLAGS)
 
 build: configure
 	cmake --build --preset release -j $(JOBS)
@@ -35,7 +42,8 @@ SANITIZER_PACKAGES := clang libclang-rt-14-dev
 
 sanitizer-build:
 	@EXTRA_PACKAGES="$(SANITIZER_PACKAGES)" scripts/bootstrap.sh
-	cmake --preset asan -DCITYLOD_WERROR=$(WERROR) $(CMAKE_FLAGS)
+	cmake --preset asan -DCITYLOD_WERROR=$(WERROR) -DCITYLOD_UNITY=$(UNITY) \
+	    -DCMAKE_CXX_FLAGS_DEBUG="$(DEBUG_INFO) -O1" $(CMAKE_FLAGS)
 	cmake --build --preset asan -j $(JOBS)
 
 test-asan: sanitizer-build

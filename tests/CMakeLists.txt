@@ -12,13 +12,24 @@ add_custom_target(unit_tests)
 
 # Discovers the GoogleTest cases of \p name with a timeout and the labels \p labels (a list). The
 # labels are set by a script ctest reads after the discovered tests: gtest_discover_tests writes its
-# PROPERTIES unquoted, which splits a list of labels and lost every property after it.
+# PROPERTIES unquoted, which splits a list of labels and lost every property after it. Tests named in
+# slow_tests.cmake get the label `slow` too.
 # NO_PRETTY_VALUES: a parameter's value printed as bytes would put stack garbage in the test name.
 function(citylod_discover_tests name labels timeout)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES TIMEOUT ${timeout})
     set(labels_script ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+    set(slow_list ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/slow_tests.cmake)
     file(WRITE ${labels_script}
-         "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${labels}\")\nendif()\n")
+         "if(${name}_TESTS)\n"
+         "  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${labels}\")\n"
+         "  include(\"${slow_list}\")\n"
+         "  foreach(test IN LISTS ${name}_TESTS)\n"
+         "    list(FIND citylod_slow_tests \${test} slow_index)\n"
+         "    if(NOT slow_index EQUAL -1)\n"
+         "      set_tests_properties(\${test} PROPERTIES LABELS \"${labels};slow\")\n"
+         "    endif()\n"
+         "  endforeach()\n"
+         "endif()\n")
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_script})
 endfunction()
 
@@ -47,6 +58,9 @@ if(NOT CITYLOD_CORE_ONLY)
         citylod::synth GDAL::GDAL)
     citylod_add_test_exe(scheduler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/scheduler "unit;scheduler"
         citylod::scheduler citylod::synth nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
+    # Its support headers declare two `testing` namespaces (citylod:: and citylod::scheduler::) that
+    # the files pick by lookup; in one translation unit they would shadow each other.
+    set_target_properties(scheduler_tests PROPERTIES UNITY_BUILD OFF)
     target_include_directories(scheduler_tests SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
     # The output tests that run external validators (node) also carry the integration label.
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES

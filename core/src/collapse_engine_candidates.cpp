@@ -12,9 +12,6 @@ namespace citylod::detail
 namespace
 {
 
-// Planes closer than this to parallel have no usable intersection (about 3 degrees).
-constexpr double kMinSinAngle = 0.05;
-
 // Added to every cost: the quadric of an edge inside a planar region is ~0 whatever the placement,
 // so its order would be left to rounding and the collapses would grow fans of long slivers around
 // a few vertices (valences in the hundreds, most candidates refused as flips). Charging an extra

@@ -7,14 +7,6 @@
 
 namespace citylod::detail
 {
-namespace
-{
-
-// Below this quality a triangle counts as degenerate (its area is lost in rounding at city scale).
-constexpr double kMinQuality = 1e-4;
-
-}  // namespace
-
 CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec3d& p) const
 {
     // Every surviving face around from or to is (moved, a, b) with a, b its other corners in order;

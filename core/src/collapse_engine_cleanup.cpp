@@ -12,11 +12,6 @@ namespace citylod::detail
 namespace
 {
 
-// Planes closer than this to parallel have no usable intersection (about 3 degrees).
-constexpr double kMinSinAngle = 0.05;
-// Below this quality a triangle counts as degenerate (its area is lost in rounding at city scale).
-constexpr double kMinQuality = 1e-4;
-
 double triangle_quality(const Vec3d& a, const Vec3d& b, const Vec3d& c)
 {
     return detail::triangle_quality(load(a), load(b), load(c));

@@ -20,6 +20,7 @@
 #include "detail/filter_grid.h"
 #include "detail/filter_sweeps.h"
 #include "detail/filter_topology.h"
+#include "detail/param_checks.h"
 #include "detail/stage_invariants.h"
 
 namespace citylod
@@ -37,11 +38,6 @@ constexpr double kMaxGeometricRadiusRatio = 10.0;
 [[nodiscard]] double seconds_since(Clock::time_point start)
 {
     return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-[[nodiscard]] bool finite_non_negative(double value)
-{
-    return std::isfinite(value) && value >= 0.0;
 }
 
 [[nodiscard]] Status bad(const std::string& what)
@@ -170,11 +166,11 @@ Status validate(const FilterParams& params)
     {
         return bad("unknown neighbourhood mode");
     }
-    if (!finite_non_negative(params.stop_displacement_ratio))
+    if (!detail::finite_non_negative(params.stop_displacement_ratio))
     {
         return bad("stop_displacement_ratio must be finite and >= 0");
     }
-    if (!finite_non_negative(params.sigma_dist_m))
+    if (!detail::finite_non_negative(params.sigma_dist_m))
     {
         return bad("sigma_dist_m must be finite and >= 0 (0 = mean edge length)");
     }

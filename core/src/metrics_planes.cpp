@@ -12,6 +12,8 @@
 
 #include "citylod/core/metrics.h"
 
+#include "detail/param_checks.h"
+
 namespace citylod
 {
 namespace
@@ -35,11 +37,6 @@ double to_degrees(double radians)
 Status bad(const std::string& what)
 {
     return Status::error(Errc::bad_params, "plane fidelity params: " + what);
-}
-
-bool finite_non_negative(double value)
-{
-    return std::isfinite(value) && value >= 0.0;
 }
 
 Status validate_planes(std::span<const ReferencePlane> truth)
@@ -122,9 +119,9 @@ Status validate(const PlaneFidelityParams& params)
     {
         return bad("angle_tolerance_deg must be in (0, 90)");
     }
-    if (!finite_non_negative(params.offset_tolerance_m) ||
-        !finite_non_negative(params.offset_tolerance_ratio) ||
-        !finite_non_negative(params.diagonal_m))
+    if (!detail::finite_non_negative(params.offset_tolerance_m) ||
+        !detail::finite_non_negative(params.offset_tolerance_ratio) ||
+        !detail::finite_non_negative(params.diagonal_m))
     {
         return bad(
             "offset_tolerance_m, offset_tolerance_ratio and diagonal_m must be finite and "

@@ -19,6 +19,7 @@
 #include <numeric>
 #include <string>
 
+#include "detail/param_checks.h"
 #include "detail/segment_internal.h"
 #include "detail/stage_invariants.h"
 
@@ -42,11 +43,6 @@ constexpr double kMaxProjectionEdges = 3.0;  // contour projection limit, in e
 double automatic(double requested, double value)
 {
     return requested > 0.0 ? requested : value;
-}
-
-bool finite_non_negative(double value)
-{
-    return std::isfinite(value) && value >= 0.0;
 }
 
 bool valid_angle(double value, bool allow_zero)
@@ -155,15 +151,15 @@ Status validate(const SegmentParams& params)
     {
         return bad("angle_tolerance_deg must be in (0, 90)");
     }
-    if (!finite_non_negative(params.min_region_area_m2))
+    if (!detail::finite_non_negative(params.min_region_area_m2))
     {
         return bad("min_region_area_m2 must be finite and >= 0");
     }
-    if (!finite_non_negative(params.min_region_width_m))
+    if (!detail::finite_non_negative(params.min_region_width_m))
     {
         return bad("min_region_width_m must be finite and >= 0");
     }
-    if (!finite_non_negative(params.fit_threshold_m))
+    if (!detail::finite_non_negative(params.fit_threshold_m))
     {
         return bad("fit_threshold_m must be finite and >= 0");
     }
@@ -171,7 +167,7 @@ Status validate(const SegmentParams& params)
     {
         return bad("merge_angle_deg must be in [0, 90)");
     }
-    if (!finite_non_negative(params.merge_offset_m))
+    if (!detail::finite_non_negative(params.merge_offset_m))
     {
         return bad("merge_offset_m must be finite and >= 0");
     }
@@ -179,7 +175,7 @@ Status validate(const SegmentParams& params)
     {
         return bad("projection_min_angle_deg must be in (0, 90)");
     }
-    if (!finite_non_negative(params.max_projection_m))
+    if (!detail::finite_non_negative(params.max_projection_m))
     {
         return bad("max_projection_m must be finite and >= 0");
     }

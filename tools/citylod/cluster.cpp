@@ -9,11 +9,6 @@
 namespace citylod::cli
 {
 
-std::string tool_version()
-{
-    return std::string(CITYLOD_VERSION) + " (" + CITYLOD_GIT_HASH + ")";
-}
-
 Result<std::shared_ptr<const tiler::City>> open_city(const config::RunConfig& config)
 {
     const auto start = std::chrono::steady_clock::now();

@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli.h"
+#include "cluster.h"
 #include "commands.h"
 
 namespace
@@ -48,8 +49,7 @@ int main(int argc, char** argv)
     CLI::App app{
         "citylod: turns dense, noisy city meshes into compact building models that keep their "
         "planar facades, roofs and sharp creases (Li & Nan 2021)."};
-    app.set_version_flag("--version",
-                         std::string("citylod ") + CITYLOD_VERSION + " (" + CITYLOD_GIT_HASH + ")");
+    app.set_version_flag("--version", "citylod " + citylod::cli::tool_version());
     app.require_subcommand(1);
     int verbosity = 0;
     bool quiet = false;

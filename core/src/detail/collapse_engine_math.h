@@ -10,6 +10,11 @@
 namespace citylod::detail
 {
 
+// Planes closer than this to parallel have no usable intersection (about 3 degrees).
+inline constexpr double kMinSinAngle = 0.05;
+// Below this quality a triangle counts as degenerate (its area is lost in rounding at city scale).
+inline constexpr double kMinQuality = 1e-4;
+
 // No default member initialisers: arrays of candidates stay uninitialised until written.
 struct V3
 {

@@ -6,6 +6,7 @@
 #include "citylod/core/io.h"
 
 #include "io_test_util.h"
+#include "mesh_checks.h"
 
 namespace citylod
 {
@@ -27,21 +28,6 @@ PolygonSoup make_soup(std::vector<Vec3d> points,
 Result<LoadedMesh> build(const PolygonSoup& soup, const ReadOptions& options = {})
 {
     return build_mesh(soup, "soup", options);
-}
-
-double signed_volume(const Mesh& mesh)
-{
-    double volume = 0.0;
-    for (auto f : mesh.faces())
-    {
-        std::vector<Vec3d> p;
-        for (auto v : f.vertices())
-        {
-            p.push_back(mesh.point(v));
-        }
-        volume += OpenMesh::dot(p[0], OpenMesh::cross(p[1], p[2])) / 6.0;
-    }
-    return volume;
 }
 
 std::vector<Vec3d> cube_points()
@@ -169,7 +155,7 @@ TEST(BuildMesh, InconsistentOrientationIsRepairedByFlippingTheMinority)
     const auto outward = build(make_soup(cube_points(), faces));
     ASSERT_TRUE(outward.ok()) << outward.status.detail;
     EXPECT_EQ(outward->report.faces_flipped, 3U);
-    EXPECT_NEAR(signed_volume(outward->mesh), 1.0, 1e-12);
+    EXPECT_NEAR(testing::signed_volume(outward->mesh), 1.0, 1e-12);
     io_test::expect_face_normals(outward->mesh);
 
     // When most faces point inwards, that is the orientation kept: still only the minority flips.
@@ -180,7 +166,7 @@ TEST(BuildMesh, InconsistentOrientationIsRepairedByFlippingTheMinority)
     const auto inward = build(make_soup(cube_points(), faces));
     ASSERT_TRUE(inward.ok()) << inward.status.detail;
     EXPECT_EQ(inward->report.faces_flipped, 3U);
-    EXPECT_NEAR(signed_volume(inward->mesh), -1.0, 1e-12);
+    EXPECT_NEAR(testing::signed_volume(inward->mesh), -1.0, 1e-12);
 }
 
 // Faces f0.. fk-1 around the edge a-b, each with its own apex; forward[i] says whether f_i runs

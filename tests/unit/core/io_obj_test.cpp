@@ -3,40 +3,21 @@
 #include "citylod/core/io.h"
 
 #include "io_test_util.h"
+#include "mesh_checks.h"
 
 namespace citylod
 {
 namespace
 {
 
-// Signed volume of a closed mesh: positive when the faces point outwards.
-double signed_volume(const Mesh& mesh)
+void expect_obj_error_at(const Result<LoadedMesh>& result, Errc code, int line)
 {
-    double volume = 0.0;
-    for (auto f : mesh.faces())
-    {
-        std::vector<Vec3d> p;
-        for (auto v : f.vertices())
-        {
-            p.push_back(mesh.point(v));
-        }
-        volume += OpenMesh::dot(p[0], OpenMesh::cross(p[1], p[2])) / 6.0;
-    }
-    return volume;
+    io_test::expect_error_at(result, code, "mem.obj", line);
 }
 
 Result<LoadedMesh> read_obj(std::string_view text, const ReadOptions& options = {})
 {
     return read_mesh_from_memory(text, MeshFormat::obj, "mem.obj", options);
-}
-
-// The message must name the file and the line: "mem.obj:<line>: ...".
-void expect_error_at(const Result<LoadedMesh>& result, Errc code, int line)
-{
-    ASSERT_FALSE(result.ok());
-    EXPECT_EQ(result.status.code, code) << result.status.detail;
-    EXPECT_EQ(result.status.detail.rfind("mem.obj:" + std::to_string(line) + ": ", 0), 0U)
-        << result.status.detail;
 }
 
 TEST(ObjReader, PolygonsCornerFormsAndRelativeIndices)
@@ -67,7 +48,7 @@ TEST(ObjReader, PolygonsCornerFormsAndRelativeIndices)
         EXPECT_FALSE(mesh.is_boundary(e)) << "the cube must come out closed";
     }
     // The relative indices resolved to the right corners: the faces point outwards.
-    EXPECT_NEAR(signed_volume(mesh), 1.0, 1e-12);
+    EXPECT_NEAR(testing::signed_volume(mesh), 1.0, 1e-12);
     io_test::expect_face_normals(mesh);
 }
 
@@ -103,41 +84,44 @@ TEST(ObjReader, KeepsDoublePrecisionOfLargeCoordinates)
 
 TEST(ObjReader, FaceIndexOutOfRangeNamesTheLine)
 {
-    expect_error_at(read_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 4\n"), Errc::parse_error, 5);
+    expect_obj_error_at(read_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 4\n"), Errc::parse_error, 5);
 }
 
 TEST(ObjReader, NegativeIndexBeforeTheFirstVertex)
 {
     const auto result = read_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n");
-    expect_error_at(result, Errc::parse_error, 4);
+    expect_obj_error_at(result, Errc::parse_error, 4);
     EXPECT_NE(result.status.detail.find("-4"), std::string::npos);
 }
 
 TEST(ObjReader, IndexZeroIsAnError)
 {
-    expect_error_at(read_obj("v 0 0 0\nf 0 1 1\n"), Errc::parse_error, 2);
+    expect_obj_error_at(read_obj("v 0 0 0\nf 0 1 1\n"), Errc::parse_error, 2);
 }
 
 TEST(ObjReader, FaceWithTwoVertices)
 {
-    expect_error_at(read_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2\n"), Errc::parse_error, 5);
+    expect_obj_error_at(read_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2\n"), Errc::parse_error,
+                        5);
 }
 
 TEST(ObjReader, BadFaceIndexToken)
 {
-    expect_error_at(read_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 x 3\n"), Errc::parse_error, 4);
+    expect_obj_error_at(read_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 x 3\n"), Errc::parse_error, 4);
 }
 
 TEST(ObjReader, NanAndInfCoordinates)
 {
-    expect_error_at(read_obj("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), Errc::invalid_geometry, 2);
-    expect_error_at(read_obj("v 0 0 0\nv 1 0 0\nv 0 -inf 0\nf 1 2 3\n"), Errc::invalid_geometry, 3);
+    expect_obj_error_at(read_obj("v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), Errc::invalid_geometry,
+                        2);
+    expect_obj_error_at(read_obj("v 0 0 0\nv 1 0 0\nv 0 -inf 0\nf 1 2 3\n"), Errc::invalid_geometry,
+                        3);
 }
 
 TEST(ObjReader, MissingAndBadCoordinates)
 {
-    expect_error_at(read_obj("v 0 0\n"), Errc::parse_error, 1);
-    expect_error_at(read_obj("v 0 0 0\nv 1 O 0\n"), Errc::parse_error, 2);
+    expect_obj_error_at(read_obj("v 0 0\n"), Errc::parse_error, 1);
+    expect_obj_error_at(read_obj("v 0 0 0\nv 1 O 0\n"), Errc::parse_error, 2);
 }
 
 TEST(ObjReader, VerticesWithoutFacesAreAnEmptyMesh)
@@ -150,7 +134,7 @@ TEST(ObjReader, VerticesWithoutFacesAreAnEmptyMesh)
 
 TEST(ObjReader, NotAStatement)
 {
-    expect_error_at(read_obj("v 0 0 0\n{ \"json\": true }\n"), Errc::parse_error, 2);
+    expect_obj_error_at(read_obj("v 0 0 0\n{ \"json\": true }\n"), Errc::parse_error, 2);
 }
 
 }  // namespace

@@ -11,17 +11,14 @@ namespace citylod
 namespace
 {
 
+void expect_off_error_at(const Result<LoadedMesh>& result, Errc code, int line)
+{
+    io_test::expect_error_at(result, code, "mem.off", line);
+}
+
 Result<LoadedMesh> read_off(std::string_view text)
 {
     return read_mesh_from_memory(text, MeshFormat::off, "mem.off");
-}
-
-void expect_error_at(const Result<LoadedMesh>& result, Errc code, int line)
-{
-    ASSERT_FALSE(result.ok());
-    EXPECT_EQ(result.status.code, code) << result.status.detail;
-    EXPECT_EQ(result.status.detail.rfind("mem.off:" + std::to_string(line) + ": ", 0), 0U)
-        << result.status.detail;
 }
 
 TEST(OffReader, ColouredVariantWithCommentsAndPolygons)
@@ -52,30 +49,30 @@ TEST(OffReader, NormalsVariantAndCountsOnTheHeaderLine)
 
 TEST(OffReader, TruncatedVerticesAndFaces)
 {
-    expect_error_at(read_off("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n"), Errc::parse_error, 5);
+    expect_off_error_at(read_off("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n"), Errc::parse_error, 5);
     const auto faces = read_off("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
-    expect_error_at(faces, Errc::parse_error, 6);
+    expect_off_error_at(faces, Errc::parse_error, 6);
     EXPECT_NE(faces.status.detail.find("truncated"), std::string::npos) << faces.status.detail;
 }
 
 TEST(OffReader, BadFaces)
 {
     const std::string head = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n";
-    expect_error_at(read_off(head + "3 0 1 3\n"), Errc::parse_error, 6);
-    expect_error_at(read_off(head + "3 0 -1 2\n"), Errc::parse_error, 6);
-    expect_error_at(read_off(head + "2 0 1\n"), Errc::parse_error, 6);
-    expect_error_at(read_off(head + "3 0 1\n"), Errc::parse_error, 6);
+    expect_off_error_at(read_off(head + "3 0 1 3\n"), Errc::parse_error, 6);
+    expect_off_error_at(read_off(head + "3 0 -1 2\n"), Errc::parse_error, 6);
+    expect_off_error_at(read_off(head + "2 0 1\n"), Errc::parse_error, 6);
+    expect_off_error_at(read_off(head + "3 0 1\n"), Errc::parse_error, 6);
 }
 
 TEST(OffReader, BadVerticesAndHeaders)
 {
-    expect_error_at(read_off("OFF\n3 1 0\n0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n"),
-                    Errc::invalid_geometry, 4);
-    expect_error_at(read_off("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n"), Errc::parse_error, 4);
-    expect_error_at(read_off("4OFF\n1 0 0\n0 0 0 1\n"), Errc::parse_error, 1);
-    expect_error_at(read_off("OFF BINARY\n"), Errc::parse_error, 1);
-    expect_error_at(read_off("PLY\n3 1 0\n"), Errc::parse_error, 1);
-    expect_error_at(read_off("# only a comment\nOFF\n3 x 0\n"), Errc::parse_error, 3);
+    expect_off_error_at(read_off("OFF\n3 1 0\n0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n"),
+                        Errc::invalid_geometry, 4);
+    expect_off_error_at(read_off("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n"), Errc::parse_error, 4);
+    expect_off_error_at(read_off("4OFF\n1 0 0\n0 0 0 1\n"), Errc::parse_error, 1);
+    expect_off_error_at(read_off("OFF BINARY\n"), Errc::parse_error, 1);
+    expect_off_error_at(read_off("PLY\n3 1 0\n"), Errc::parse_error, 1);
+    expect_off_error_at(read_off("# only a comment\nOFF\n3 x 0\n"), Errc::parse_error, 3);
 }
 
 }  // namespace

@@ -19,6 +19,16 @@
 namespace citylod::io_test
 {
 
+//! The reader's message must name the in-memory file and the line: "<name>:<line>: ...".
+inline void expect_error_at(const Result<LoadedMesh>& result, Errc code, const std::string& name,
+                            int line)
+{
+    ASSERT_FALSE(result.ok());
+    EXPECT_EQ(result.status.code, code) << result.status.detail;
+    EXPECT_EQ(result.status.detail.rfind(name + ":" + std::to_string(line) + ": ", 0), 0U)
+        << result.status.detail;
+}
+
 //! A fresh folder under the system temp directory, removed with everything in it at scope exit.
 class ScratchDir
 {

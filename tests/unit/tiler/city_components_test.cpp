@@ -16,8 +16,6 @@ namespace
 
 using testing::TriList;
 
-constexpr std::array<double, 3> kOrigin{84000.0, 447000.0, 0.0};
-
 // Buildings on 1, 2, 3 and 4 tiles of a 20 m grid (no ground: every building is a component).
 TriList straddling_city()
 {
@@ -69,7 +67,7 @@ TEST(CityComponents, BuildingsOnTwoThreeAndFourTilesComeOutWhole)
     testing::ScratchDir dir;
     const TriList city = straddling_city();
     const std::vector<std::string> tiles = testing::write_tiles(city, dir.path(), {});
-    testing::write_metadata(dir.path(), "EPSG:7415", &kOrigin);
+    testing::write_metadata(dir.path(), "EPSG:7415", &testing::kDelftOrigin);
     ASSERT_GE(tiles.size(), 6U);
 
     const Opened opened = open_and_load(spec_for(dir.path()));
@@ -100,7 +98,7 @@ TEST(CityComponents, BuildingsOnTwoThreeAndFourTilesComeOutWhole)
     // Each building matches the same building built from one untiled file.
     testing::ScratchDir single;
     testing::write_obj(city, single.path() / "city.obj");
-    testing::write_metadata(single.path(), "EPSG:7415", &kOrigin);
+    testing::write_metadata(single.path(), "EPSG:7415", &testing::kDelftOrigin);
     const Opened whole = open_and_load(spec_for(single.path() / "city.obj"));
     ASSERT_EQ(whole.meshes.size(), opened.meshes.size());
     for (std::size_t i = 0; i < whole.meshes.size(); ++i)
@@ -134,7 +132,7 @@ TEST(CityComponents, MovingTheTileGridChangesNothing)
         tiling.grid_offset_m = offset;
         tiling.tile_size_m = 15.0;
         (void)testing::write_tiles(city, dirs.back()->path(), tiling);
-        testing::write_metadata(dirs.back()->path(), "EPSG:7415", &kOrigin);
+        testing::write_metadata(dirs.back()->path(), "EPSG:7415", &testing::kDelftOrigin);
         runs.push_back(open_and_load(spec_for(dirs.back()->path())));
         ASSERT_TRUE(runs.back().city);
     }
@@ -160,7 +158,7 @@ TEST(CityComponents, ApproximateSeamsAreWeldedWithinTheDerivedTolerance)
     testing::TilingSpec tiling;
     tiling.border_jitter_m = 2e-4;  // the copies of border vertices differ by up to 0.4 mm
     (void)testing::write_tiles(city, dir.path(), tiling);
-    testing::write_metadata(dir.path(), "EPSG:7415", &kOrigin);
+    testing::write_metadata(dir.path(), "EPSG:7415", &testing::kDelftOrigin);
     const Opened opened = open_and_load(spec_for(dir.path()));
     ASSERT_TRUE(opened.city);
     EXPECT_NEAR(opened.city->weld_tolerance_m(), kWeldEdgeFraction * 0.5, 0.03);
@@ -208,7 +206,7 @@ TEST(CityComponents, GroundSplitSeparatesBuildingsJoinedByTheTerrain)
         }
     }
     (void)testing::write_tiles(city, dir.path(), {});
-    testing::write_metadata(dir.path(), "EPSG:7415", &kOrigin);
+    testing::write_metadata(dir.path(), "EPSG:7415", &testing::kDelftOrigin);
 
     CityInputSpec spec = spec_for(dir.path());
     Result<std::shared_ptr<const City>> joined = City::open(spec);
@@ -244,7 +242,7 @@ TEST(CityComponents, PerTileJobsListEachBuildingExactlyOnce)
     testing::ScratchDir dir;
     const TriList city = straddling_city();
     const std::vector<std::string> tiles = testing::write_tiles(city, dir.path(), {});
-    testing::write_metadata(dir.path(), "EPSG:7415", &kOrigin);
+    testing::write_metadata(dir.path(), "EPSG:7415", &testing::kDelftOrigin);
     Result<std::shared_ptr<const City>> whole = City::open(spec_for(dir.path()));
     ASSERT_TRUE(whole);
     std::vector<std::string> seen;

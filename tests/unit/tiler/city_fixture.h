@@ -18,6 +18,11 @@ using Tri = std::array<Vec3d, 3>;
 using TriList = std::vector<Tri>;
 using Polygon2 = std::vector<std::array<double, 2>>;
 
+//! The RD New (EPSG:28992/7415) point the Delft-like fixtures are placed around.
+inline constexpr std::array<double, 3> kDelftOrigin{84000.0, 447000.0, 0.0};
+//! One triangle as OBJ text: the smallest valid tile.
+inline constexpr const char* kTriangleObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+
 //! A regular grid of nu x nv cells on the parallelogram corner + [0,1]u + [0,1]v, two triangles
 //! per cell, facing along u x v. Lattice points are computed from integers, so coordinates that
 //! are multiples of a power of two come out exact and shared edges of grids match bit for bit.

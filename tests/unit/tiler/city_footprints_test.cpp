@@ -26,8 +26,6 @@ using testing::FootprintFeature;
 using testing::Polygon2;
 using testing::TriList;
 
-constexpr std::array<double, 3> kOrigin{84000.0, 447000.0, 0.0};
-
 struct Scene
 {
     TriList surface;
@@ -181,9 +179,10 @@ struct Fixture
         : scene(make_scene(wall_noise_m))
     {
         (void)testing::write_tiles(scene.surface, dir.path() / "export", tiling);
-        testing::write_metadata(dir.path() / "export", "EPSG:7415", &kOrigin);
+        testing::write_metadata(dir.path() / "export", "EPSG:7415", &testing::kDelftOrigin);
         testing::write_geojson(dir.path() / "footprints.geojson", scene.footprints,
-                               "urn:ogc:def:crs:EPSG::28992", {kOrigin[0], kOrigin[1]});
+                               "urn:ogc:def:crs:EPSG::28992",
+                               {testing::kDelftOrigin[0], testing::kDelftOrigin[1]});
         spec.input = dir.path() / "export";
         spec.split = SplitStrategy::footprints;
         spec.footprints = dir.path() / "footprints.geojson";
@@ -228,8 +227,8 @@ TEST(CityFootprints, EveryFootprintGetsExactlyItsBuilding)
         for (auto v : mesh.vertices())
         {
             const Vec3d p = mesh.point(v) + origin;
-            const double x = p[0] - kOrigin[0];
-            const double y = p[1] - kOrigin[1];
+            const double x = p[0] - testing::kDelftOrigin[0];
+            const double y = p[1] - testing::kDelftOrigin[1];
             ASSERT_TRUE(testing::inside_or_on(f.outer, x, y, 1e-3) || ref.id == "f-bowtie")
                 << ref.id << " has a vertex outside its footprint: " << x << ", " << y;
             for (const Polygon2& hole : f.holes)
@@ -368,8 +367,8 @@ TEST(CityFootprints, FootprintsInAnotherCrsAndFormatAreReprojected)
         {
             for (auto& p : *ring)
             {
-                double x = p[0] + kOrigin[0];
-                double y = p[1] + kOrigin[1];
+                double x = p[0] + testing::kDelftOrigin[0];
+                double y = p[1] + testing::kDelftOrigin[1];
                 ASSERT_TRUE(to_wgs84->Transform(1, &x, &y));
                 p = {x, y};
             }
@@ -378,8 +377,8 @@ TEST(CityFootprints, FootprintsInAnotherCrsAndFormatAreReprojected)
         {
             for (auto& p : hole)
             {
-                double x = p[0] + kOrigin[0];
-                double y = p[1] + kOrigin[1];
+                double x = p[0] + testing::kDelftOrigin[0];
+                double y = p[1] + testing::kDelftOrigin[1];
                 ASSERT_TRUE(to_wgs84->Transform(1, &x, &y));
                 p = {x, y};
             }
@@ -409,7 +408,7 @@ TEST(CityFootprints, FootprintsInAnotherCrsAndFormatAreReprojected)
                 OGRLinearRing r;
                 for (const auto& p : *ring)
                 {
-                    r.addPoint(p[0] + kOrigin[0], p[1] + kOrigin[1]);
+                    r.addPoint(p[0] + testing::kDelftOrigin[0], p[1] + testing::kDelftOrigin[1]);
                 }
                 r.closeRings();
                 polygon.addRing(&r);
@@ -419,7 +418,7 @@ TEST(CityFootprints, FootprintsInAnotherCrsAndFormatAreReprojected)
                 OGRLinearRing r;
                 for (const auto& p : hole)
                 {
-                    r.addPoint(p[0] + kOrigin[0], p[1] + kOrigin[1]);
+                    r.addPoint(p[0] + testing::kDelftOrigin[0], p[1] + testing::kDelftOrigin[1]);
                 }
                 r.closeRings();
                 polygon.addRing(&r);
@@ -594,7 +593,8 @@ TEST(CityFootprints, PerTileJobsCoverEveryBuildingOnce)
     // A bbox job takes the buildings whose reference point is inside.
     CityInputSpec spec = fixture.spec;
     spec.only_bbox =
-        std::array<double, 4>{kOrigin[0] + 0, kOrigin[1] + 0, kOrigin[0] + 33, kOrigin[1] + 30};
+        std::array<double, 4>{testing::kDelftOrigin[0] + 0, testing::kDelftOrigin[1] + 0,
+                              testing::kDelftOrigin[0] + 33, testing::kDelftOrigin[1] + 30};
     Result<std::shared_ptr<const City>> box = City::open(spec);
     ASSERT_TRUE(box);
     ASSERT_EQ((*box)->buildings().size(), 2U);
@@ -621,7 +621,8 @@ TEST(CityFootprints, BadFootprintInputsNameTheFile)
     std::vector<FootprintFeature> twice = fixture.scene.footprints;
     twice.push_back(twice.front());
     testing::write_geojson(fixture.dir.path() / "twice.geojson", twice,
-                           "urn:ogc:def:crs:EPSG::28992", {kOrigin[0], kOrigin[1]});
+                           "urn:ogc:def:crs:EPSG::28992",
+                           {testing::kDelftOrigin[0], testing::kDelftOrigin[1]});
     fixture.spec.footprints = fixture.dir.path() / "twice.geojson";
     fixture.spec.footprint_id_field = "id";
     Result<std::shared_ptr<const City>> duplicate = City::open(fixture.spec);

@@ -26,7 +26,6 @@ namespace fs = std::filesystem;
 using testing::Tri;
 using testing::TriList;
 
-constexpr std::array<double, 3> kOrigin{84000.0, 447000.0, 0.0};
 constexpr double kNoise_m = 0.02;
 
 const fs::path kData = fs::path(CITYLOD_SHARED_DATA_DIR);
@@ -77,16 +76,18 @@ DelftCity load_delft()
     std::vector<Vec3d> vertices;
     for (const auto& v : doc["vertices"])
     {
-        vertices.emplace_back(
-            v[0].get<double>() * scale[0].get<double>() + translate[0].get<double>() - kOrigin[0],
-            v[1].get<double>() * scale[1].get<double>() + translate[1].get<double>() - kOrigin[1],
-            v[2].get<double>() * scale[2].get<double>() + translate[2].get<double>() - kOrigin[2]);
+        vertices.emplace_back(v[0].get<double>() * scale[0].get<double>() +
+                                  translate[0].get<double>() - testing::kDelftOrigin[0],
+                              v[1].get<double>() * scale[1].get<double>() +
+                                  translate[1].get<double>() - testing::kDelftOrigin[1],
+                              v[2].get<double>() * scale[2].get<double>() +
+                                  translate[2].get<double>() - testing::kDelftOrigin[2]);
     }
     // The footprints' extent (BGT, see SOURCES.md) with a margin: terrain farther away only costs.
-    const double x0 = 84825.872 - kOrigin[0] - 5.0;
-    const double x1 = 85056.513 - kOrigin[0] + 5.0;
-    const double y0 = 447456.724 - kOrigin[1] - 5.0;
-    const double y1 = 447624.074 - kOrigin[1] + 5.0;
+    const double x0 = 84825.872 - testing::kDelftOrigin[0] - 5.0;
+    const double x1 = 85056.513 - testing::kDelftOrigin[0] + 5.0;
+    const double y0 = 447456.724 - testing::kDelftOrigin[1] - 5.0;
+    const double y1 = 447624.074 - testing::kDelftOrigin[1] + 5.0;
     DelftCity city;
     TriList exact;
     for (const auto& [id, object] : doc["CityObjects"].items())
@@ -158,7 +159,7 @@ TEST(Delft, EveryRealFootprintGetsExactlyItsBuilding)
     tiling.tile_size_m = 60.0;
     tiling.grid_offset_m = {-3.0, 11.0};
     (void)testing::write_tiles(delft.surface, dir.path(), tiling);
-    testing::write_metadata(dir.path(), "EPSG:7415", &kOrigin);
+    testing::write_metadata(dir.path(), "EPSG:7415", &testing::kDelftOrigin);
 
     CityInputSpec spec;
     spec.input = dir.path();
@@ -196,7 +197,7 @@ TEST(Delft, EveryRealFootprintGetsExactlyItsBuilding)
         total += testing::measure(mesh->mesh).area;
         // Its own roof, whole, and no other roof: the flat faces at its roof height cover exactly
         // its footprint (up to the noise along the outline).
-        const double roof_z = delft.roof.at(ref.id) + kOrigin[2];
+        const double roof_z = delft.roof.at(ref.id) + testing::kDelftOrigin[2];
         const Vec3d origin = mesh_origin(mesh->mesh);
         double roof = 0.0;
         for (auto f : mesh->mesh.faces())

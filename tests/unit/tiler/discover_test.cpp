@@ -14,12 +14,10 @@ namespace
 namespace fs = std::filesystem;
 using detail::discover_input;
 
-const char* const kTriangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
-
 TEST(Discover, SingleFileIsOneTileNamedAfterIt)
 {
     testing::ScratchDir dir;
-    testing::write_text(dir.path() / "odm_texturing" / "model_geo.obj", kTriangle);
+    testing::write_text(dir.path() / "odm_texturing" / "model_geo.obj", testing::kTriangleObj);
     auto found = discover_input(dir.path() / "odm_texturing" / "model_geo.obj");
     ASSERT_TRUE(found) << found.status.detail;
     EXPECT_TRUE(found->single_file);
@@ -34,13 +32,14 @@ TEST(Discover, ContextCaptureLayoutWithLevelsUsesTheFinest)
 {
     testing::ScratchDir dir;
     const fs::path data = dir.path() / "Data";
-    testing::write_text(data / "Tile_+000_+000" / "Tile_+000_+000.obj", kTriangle);
-    testing::write_text(data / "Tile_+000_+000" / "Tile_+000_+000_L16.obj", kTriangle);
-    testing::write_text(data / "Tile_+000_+000" / "Tile_+000_+000_L18.obj", kTriangle);
-    testing::write_text(data / "Tile_+001_+000" / "Tile_+001_+000_L16.obj", kTriangle);
-    testing::write_text(data / "Tile_+001_+000" / "Tile_+001_+000_L20.obj", kTriangle);
+    testing::write_text(data / "Tile_+000_+000" / "Tile_+000_+000.obj", testing::kTriangleObj);
+    testing::write_text(data / "Tile_+000_+000" / "Tile_+000_+000_L16.obj", testing::kTriangleObj);
+    testing::write_text(data / "Tile_+000_+000" / "Tile_+000_+000_L18.obj", testing::kTriangleObj);
+    testing::write_text(data / "Tile_+001_+000" / "Tile_+001_+000_L16.obj", testing::kTriangleObj);
+    testing::write_text(data / "Tile_+001_+000" / "Tile_+001_+000_L20.obj", testing::kTriangleObj);
     testing::write_text(data / "Tile_+001_+000" / "texture_1.jpg", "not a mesh");
-    testing::write_text(dir.path() / "truth" / "b1_clean.obj", kTriangle);  // not a tile folder
+    testing::write_text(dir.path() / "truth" / "b1_clean.obj",
+                        testing::kTriangleObj);  // not a tile folder
     auto found = discover_input(dir.path());
     ASSERT_TRUE(found) << found.status.detail;
     ASSERT_EQ(found->tiles.size(), 2U);
@@ -54,7 +53,7 @@ TEST(Discover, ContextCaptureLayoutWithLevelsUsesTheFinest)
 TEST(Discover, PlainTilesInAFolder)
 {
     testing::ScratchDir dir;
-    testing::write_text(dir.path() / "north.obj", kTriangle);
+    testing::write_text(dir.path() / "north.obj", testing::kTriangleObj);
     testing::write_text(dir.path() / "south.ply",
                         "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float "
                         "y\nproperty float z\nelement face 1\nproperty list uchar int "

@@ -29,11 +29,11 @@ gen::TiledCitySpec small_city()
     return spec;
 }
 
-struct Export
+struct GeneratedExport
 {
     testing::ScratchDir dir;
     gen::TiledCityTruth truth;
-    explicit Export(const gen::TiledCitySpec& spec)
+    explicit GeneratedExport(const gen::TiledCitySpec& spec)
     {
         Result<gen::TiledCityTruth> written = gen::write_tiled_city(spec, dir.path());
         EXPECT_TRUE(written) << written.status.detail;
@@ -57,7 +57,7 @@ struct Export
 
 TEST(GenCity, FootprintSplitGivesEveryBuildingItsTilesAndFaces)
 {
-    const Export city(small_city());
+    const GeneratedExport city(small_city());
     ASSERT_FALSE(city.truth.buildings.empty());
     CityInputSpec spec;
     spec.input = city.dir.path();
@@ -101,10 +101,10 @@ TEST(GenCity, ComponentsWithGroundSplitFindTheSameBuildingsOnAMovedGrid)
 {
     gen::TiledCitySpec moved_spec = small_city();
     moved_spec.grid_offset_m = {13.0, -7.0};
-    const Export city(small_city());
-    const Export moved(moved_spec);
+    const GeneratedExport city(small_city());
+    const GeneratedExport moved(moved_spec);
     std::vector<std::vector<double>> areas;
-    for (const Export* e : {&city, &moved})
+    for (const GeneratedExport* e : {&city, &moved})
     {
         CityInputSpec spec;
         spec.input = e->dir.path();

@@ -16,8 +16,6 @@ namespace
 
 namespace fs = std::filesystem;
 
-const char* const kTriangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
-
 std::string wkt_of(int epsg)
 {
     OGRSpatialReference srs;
@@ -29,14 +27,14 @@ std::string wkt_of(int epsg)
     return text;
 }
 
-struct Export
+struct GeorefExport
 {
     testing::ScratchDir dir;
     CityInputSpec spec;
-    Export()
+    GeorefExport()
     {
         testing::write_text(dir.path() / "Data" / "Tile_+000_+000" / "Tile_+000_+000.obj",
-                            kTriangle);
+                            testing::kTriangleObj);
         spec.input = dir.path();
     }
     void metadata(const std::string& srs, const std::string& origin)
@@ -54,7 +52,7 @@ struct Export
 
 TEST(Georef, ContextCaptureMetadataWithEpsgAndOrigin)
 {
-    Export e;
+    GeorefExport e;
     e.metadata("EPSG:7415", "84000,447000,-1.5");
     Result<GeoReference> georef = resolve_georeference(e.spec);
     ASSERT_TRUE(georef) << georef.status.detail;
@@ -67,7 +65,7 @@ TEST(Georef, ContextCaptureMetadataWithEpsgAndOrigin)
 
 TEST(Georef, MetadataWithWktAndWithoutOrigin)
 {
-    Export e;
+    GeorefExport e;
     e.metadata(wkt_of(32631), "");
     Result<GeoReference> georef = resolve_georeference(e.spec);
     ASSERT_TRUE(georef) << georef.status.detail;
@@ -77,7 +75,7 @@ TEST(Georef, MetadataWithWktAndWithoutOrigin)
 
 TEST(Georef, EnuFrameUsesTheTangentPoint)
 {
-    Export e;
+    GeorefExport e;
     e.metadata("ENU:52.0,4.36", "0,0,0");
     Result<GeoReference> georef = resolve_georeference(e.spec);
     ASSERT_TRUE(georef) << georef.status.detail;
@@ -97,7 +95,7 @@ TEST(Georef, EnuFrameUsesTheTangentPoint)
 
 TEST(Georef, ProjectedCrsConvertsToWgs84)
 {
-    Export e;
+    GeorefExport e;
     e.metadata("EPSG:28992", "85000,447000,0");
     Result<GeoReference> georef = resolve_georeference(e.spec);
     ASSERT_TRUE(georef);
@@ -112,7 +110,7 @@ TEST(Georef, ProjectedCrsConvertsToWgs84)
 
 TEST(Georef, MissingGeoreferenceIsAnErrorUnlessLocalIsAllowed)
 {
-    Export e;
+    GeorefExport e;
     Result<GeoReference> missing = resolve_georeference(e.spec);
     ASSERT_FALSE(missing);
     EXPECT_NE(missing.status.detail.find("no georeference"), std::string::npos);
@@ -134,7 +132,7 @@ TEST(Georef, MissingGeoreferenceIsAnErrorUnlessLocalIsAllowed)
 
 TEST(Georef, ContradictionsNameTheFile)
 {
-    Export e;
+    GeorefExport e;
     e.metadata("EPSG:7415", "84000,447000,0");
     e.spec.crs = "EPSG:32631";
     Result<GeoReference> crs = resolve_georeference(e.spec);
@@ -150,7 +148,7 @@ TEST(Georef, ContradictionsNameTheFile)
     EXPECT_NE(origin.status.detail.find("origin"), std::string::npos);
 
     // Two sidecars of one folder that disagree.
-    Export two;
+    GeorefExport two;
     two.metadata("EPSG:28992", "85000,447000,0");
     testing::write_text(two.dir.path() / "city_offset.xyz", "85000.000 447100.000 0.000\n");
     Result<GeoReference> sidecars = resolve_georeference(two.spec);
@@ -160,7 +158,7 @@ TEST(Georef, ContradictionsNameTheFile)
 
 TEST(Georef, UnknownOrUnusableCrsIsRefused)
 {
-    Export e;
+    GeorefExport e;
     e.metadata("EPSG:999999", "0,0,0");
     Result<GeoReference> unknown = resolve_georeference(e.spec);
     ASSERT_FALSE(unknown);
@@ -185,7 +183,7 @@ TEST(Georef, UnknownOrUnusableCrsIsRefused)
 
 TEST(Georef, Pix4dOffsetAndProjection)
 {
-    Export e;
+    GeorefExport e;
     testing::write_text(e.dir.path() / "block_offset.xyz", "85000.000 447000.000 12.000\n");
     testing::write_text(e.dir.path() / "block_wkt.prj", wkt_of(28992));
     Result<GeoReference> georef = resolve_georeference(e.spec);
@@ -202,7 +200,8 @@ TEST(Georef, Pix4dOffsetAndProjection)
 TEST(Georef, OpenDroneMapCoordsFile)
 {
     testing::ScratchDir dir;
-    testing::write_text(dir.path() / "odm_texturing" / "odm_textured_model_geo.obj", kTriangle);
+    testing::write_text(dir.path() / "odm_texturing" / "odm_textured_model_geo.obj",
+                        testing::kTriangleObj);
     testing::write_text(dir.path() / "odm_georeferencing" / "coords.txt",
                         "WGS84 UTM 31N\n594000 5812000\n12.5 -3.2 40.1\n");
     CityInputSpec spec;

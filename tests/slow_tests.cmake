@@ -1,0 +1,13 @@
+# Tests that take 8 s or more under ASan+UBSan (clang -O1) on a 2-core machine. They carry the label
+# `slow` as well, and the sanitizer run leaves them out: they run big real or generated cities through
+# code that the other sanitizer tests already cover on small inputs, and they run in every release
+# `make test`. Read by ctest (see citylod_discover_tests).
+set(citylod_slow_tests
+    Delft.EveryRealFootprintGetsExactlyItsBuilding
+    GenCity.ComponentsWithGroundSplitFindTheSameBuildingsOnAMovedGrid
+    GenCity.FootprintSplitGivesEveryBuildingItsTilesAndFaces
+    Shapes/SimplifyShapes.OutputIsValidAndCloseToTheTruth/dome
+    Shapes/SimplifyShapes.OutputIsValidAndCloseToTheTruth/block
+    Files/RealCityJson.DensifiedBuildingsLieOnTheirTruthPlanes/zurich
+    FilterGable.WithoutBetaTheRidgeIsRounded
+    CityFootprints.PerTileJobsCoverEveryBuildingOnce)

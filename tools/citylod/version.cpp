@@ -1,0 +1,13 @@
+#include "cluster.h"
+
+namespace citylod::cli
+{
+
+// Alone in its file: the commit hash changes with every commit, and only this file is compiled with
+// it.
+std::string tool_version()
+{
+    return std::string(CITYLOD_VERSION) + " (" + CITYLOD_GIT_HASH + ")";
+}
+
+}  // namespace citylod::cli
