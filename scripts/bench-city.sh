@@ -6,13 +6,14 @@
 # number of tiles. Prints one line per run and a summary table.
 #
 # Usage: scripts/bench-city.sh [BUILD_DIR] [EDGE_M]   (defaults: build/release, 0.21 m: ~5.4 M faces in 16 tiles)
+# BENCH_CITY_WORK=DIR puts the cities and outputs in DIR instead of out/bench-city.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
 edge=${2:-0.21}
 citylod=$build/tools/citylod
 core_loop=$build/bench/bench_city_core
-work=out/bench-city
+work=${BENCH_CITY_WORK:-out/bench-city}  # another folder for runs side by side
 for exe in "$citylod" "$core_loop"; do
     [ -x "$exe" ] || { echo "bench-city: $exe not built (cmake --build $build)" >&2; exit 1; }
 done
@@ -24,13 +25,16 @@ mkdir -p "$work"
 "$citylod" -q gen --city "$work/city16" --tiles 4x4 --tile-size 60 --edge "$edge" --seed 3
 "$citylod" -q gen --city "$work/city4" --tiles 2x2 --tile-size 60 --edge "$edge" --seed 3
 
-# "name seconds peak_rss_mb" for one command, its output kept in $work/<name>.log.
+# "name seconds peak_rss_mb cpu_seconds" for one command, its output kept in $work/<name>.log. CPU
+# time (user + system) is reported besides wall time because other work on the machine stretches
+# the wall time but hardly the CPU time.
 measure() {
     local name=$1
     shift
-    /usr/bin/time -f "%e %M" -o "$work/$name.time" "$@" >"$work/$name.log" 2>&1
-    read -r seconds rss_kb <"$work/$name.time"
-    echo "$name $seconds $((rss_kb / 1024))"
+    /usr/bin/time -f "%e %M %U %S" -o "$work/$name.time" "$@" >"$work/$name.log" 2>&1
+    # The last line: GNU time puts "Command exited with non-zero status N" before it on a failure.
+    read -r seconds rss_kb user_s sys_s < <(tail -n 1 "$work/$name.time")
+    echo "$name $seconds $((rss_kb / 1024)) $(awk -v u="$user_s" -v s="$sys_s" 'BEGIN { printf "%.1f", u + s }')"
 }
 
 results=()
@@ -52,11 +56,11 @@ EOF
 done
 
 echo
-echo "| run | wall s | peak RSS MB |"
-echo "|---|---:|---:|"
+echo "| run | wall s | CPU s | peak RSS MB |"
+echo "|---|---:|---:|---:|"
 for line in "${results[@]}"; do
-    read -r name seconds rss <<<"$line"
-    echo "| $name | $seconds | $rss |"
+    read -r name seconds rss cpu <<<"$line"
+    echo "| $name | $seconds | $cpu | $rss |"
 done
 for city in city16 city4; do
     t1=$(awk '{print $1}' "$work/$city-run-t1.time")

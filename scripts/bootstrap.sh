@@ -26,6 +26,7 @@ done
 if [ ${#missing[@]} -eq 0 ]; then
     echo "bootstrap: all ${#packages[@]} packages present"
     "$(dirname "$0")/install-gltf-validator.sh"
+    "$(dirname "$0")/install-meshopt-decoder.sh"
     exit 0
 fi
 
@@ -38,3 +39,4 @@ export DEBIAN_FRONTEND=noninteractive
 "${sudo_cmd[@]}" apt-get update -qq
 "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 "$(dirname "$0")/install-gltf-validator.sh"
+"$(dirname "$0")/install-meshopt-decoder.sh"

@@ -199,6 +199,12 @@ ObjectCodec<OutputConfig> output_codec()
                "manifest's file) and city files (cityjson, cityjsonseq, 3dtiles)")
         .field("ply_binary", &OutputConfig::ply_binary, boolean(),
                "PLY: binary little endian with double coordinates, else ASCII")
+        .field("glb_compression", &OutputConfig::glb_compression,
+               enumeration<GlbCompression>({{GlbCompression::none, "none"},
+                                            {GlbCompression::quantize, "quantize"},
+                                            {GlbCompression::meshopt, "meshopt"}}),
+               "every .glb: none (float positions), quantize (KHR_mesh_quantization) or meshopt "
+               "(quantize plus EXT_meshopt_compression)")
         .field("tiles", &OutputConfig::tiles, boolean(),
                "reassemble each input tile: its buildings' LODs plus its simplified terrain");
     return c;

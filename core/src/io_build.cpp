@@ -113,10 +113,9 @@ Vec3d choose_origin(const PolygonSoup& soup, std::span<const std::uint8_t> used)
 
 }  // namespace
 
-Status build_cleaned_mesh(const PolygonSoup& soup, std::string_view name,
-                          const ReadOptions& options, LoadedMesh& out)
+Status clean_and_repair(const PolygonSoup& soup, std::string_view name, const ReadOptions& options,
+                        LoadReport& report, CleanedTopology& out)
 {
-    LoadReport& report = out.report;
     Status status = validate(options);
     if (!status)
     {
@@ -166,9 +165,22 @@ Status build_cleaned_mesh(const PolygonSoup& soup, std::string_view name,
         report.unreferenced_vertices += remap[i] == i && referenced[i] == 0 ? 1U : 0U;
     }
 
-    const RepairedTopology topology = repair_topology(triangles, soup.points.size(), report);
-    assemble_mesh(topology, local, out.mesh, report);
-    set_mesh_origin(out.mesh, origin);
+    out.origin = origin;
+    out.topology = repair_topology(triangles, soup.points.size(), report);
+    return Status::success();
+}
+
+Status build_cleaned_mesh(const PolygonSoup& soup, std::string_view name,
+                          const ReadOptions& options, LoadedMesh& out)
+{
+    CleanedTopology cleaned;
+    Status status = clean_and_repair(soup, name, options, out.report, cleaned);
+    if (!status)
+    {
+        return status;
+    }
+    assemble_mesh(cleaned.topology, LocalPoints{soup.points, cleaned.origin}, out.mesh, out.report);
+    set_mesh_origin(out.mesh, cleaned.origin);
     return Status::success();
 }
 

@@ -1,10 +1,11 @@
-// read_mesh / read_mesh_from_memory: the whole file is read into memory once, handed to the
-// format's parser (bytes -> polygon soup) and then to build_mesh's clean-up.
+// read_mesh / read_soup / read_mesh_from_memory: the whole file is read into memory once, handed to
+// the format's parser (bytes -> polygon soup) and then to build_mesh's clean-up.
 
 #include <cerrno>
 #include <cstdio>
 #include <memory>
 #include <system_error>
+#include <utility>
 
 #include "detail/io_build.h"
 #include "detail/io_guard.h"
@@ -112,8 +113,10 @@ Status parse(std::string_view bytes, MeshFormat format, std::string_view name, P
     return status;
 }
 
+// \p build turns the parsed soup into the result (a mesh or a triangle list).
+template <class Build>
 Status parse_and_build(std::string_view bytes, MeshFormat format, std::string_view name,
-                       const ReadOptions& options, LoadedMesh& out)
+                       const ReadOptions& options, LoadReport& report, Build&& build)
 {
     Status status = validate(options);
     if (!status)
@@ -121,12 +124,13 @@ Status parse_and_build(std::string_view bytes, MeshFormat format, std::string_vi
         return status;
     }
     PolygonSoup soup;
-    status = parse(bytes, format, name, soup, out.report);
-    return status ? detail::build_cleaned_mesh(soup, name, options, out) : status;
+    status = parse(bytes, format, name, soup, report);
+    return status ? build(soup) : status;
 }
 
+template <class Build>
 Status read_and_build(const std::filesystem::path& path, const std::string& name,
-                      const ReadOptions& options, LoadedMesh& out)
+                      const ReadOptions& options, LoadReport& report, Build&& build)
 {
     Status status = validate(options);
     if (!status)
@@ -154,13 +158,13 @@ Status read_and_build(const std::filesystem::path& path, const std::string& name
         {
             return status;
         }
-        status = parse({bytes.data.get(), bytes.size}, format, name, soup, out.report);
+        status = parse({bytes.data.get(), bytes.size}, format, name, soup, report);
         if (!status)
         {
             return status;
         }
     }  // the file's bytes are released before the mesh is built
-    return detail::build_cleaned_mesh(soup, name, options, out);
+    return build(soup);
 }
 
 }  // namespace
@@ -169,9 +173,37 @@ Result<LoadedMesh> read_mesh(const std::filesystem::path& path, const ReadOption
 {
     const std::string name = path.string();
     return detail::fill_in_place(
-        [&](LoadedMesh& out) {
-            return detail::guarded(name, [&] { return read_and_build(path, name, options, out); });
+        [&](LoadedMesh& out)
+        {
+            return detail::guarded(name,
+                                   [&]
+                                   {
+                                       return read_and_build(path, name, options, out.report,
+                                                             [&](const PolygonSoup& soup) {
+                                                                 return detail::build_cleaned_mesh(
+                                                                     soup, name, options, out);
+                                                             });
+                                   });
         });
+}
+
+Result<LoadedSoup> read_soup(const std::filesystem::path& path, const ReadOptions& options)
+{
+    const std::string name = path.string();
+    LoadedSoup out;
+    const Status status = detail::guarded(
+        name,
+        [&]
+        {
+            return read_and_build(path, name, options, out.report,
+                                  [&](const PolygonSoup& soup)
+                                  { return detail::build_cleaned_soup(soup, name, options, out); });
+        });
+    if (!status)
+    {
+        return status;
+    }
+    return Result<LoadedSoup>(std::move(out));
 }
 
 Result<LoadedMesh> read_mesh_from_memory(std::string_view bytes, MeshFormat format,
@@ -181,7 +213,14 @@ Result<LoadedMesh> read_mesh_from_memory(std::string_view bytes, MeshFormat form
         [&](LoadedMesh& out)
         {
             return detail::guarded(
-                name, [&] { return parse_and_build(bytes, format, name, options, out); });
+                name,
+                [&]
+                {
+                    return parse_and_build(
+                        bytes, format, name, options, out.report,
+                        [&](const PolygonSoup& soup)
+                        { return detail::build_cleaned_mesh(soup, name, options, out); });
+                });
         });
 }
 

@@ -6,10 +6,12 @@
 
 #include "citylod/core/io.h"
 #include "citylod/core/simplify.h"
+#include "citylod/scheduler/input_view.h"
 #include "citylod/scheduler/output_3dtiles.h"
 
 #include "detail/fault_injection.h"
 #include "detail/lod_surfaces.h"
+#include "detail/output_glb.h"
 #include "detail/output_names.h"
 #include "detail/plain_gh.h"
 
@@ -116,6 +118,7 @@ private:
         entry["fallback"] = nullptr;
         entry["lods"] = OrderedJson::array();
         entry["surfaces"] = nullptr;
+        entry["input_view"] = nullptr;
         entry["failed_input"] = nullptr;
         return entry;
     }
@@ -139,6 +142,7 @@ private:
         result_.entry["error"] = error;
         result_.entry["lods"] = OrderedJson::array();
         result_.entry["surfaces"] = nullptr;
+        result_.entry["input_view"] = nullptr;
         for (const auto& file : written_)
         {
             std::error_code ignored;
@@ -344,7 +348,8 @@ private:
                 options.binary = config_.output.ply_binary;
                 const Status written =
                     format == config::OutputFormat::glb
-                        ? write_glb(lod_mesh, lods[k].face_region, settings_.out_dir / file)
+                        ? write_glb(lod_mesh, lods[k].face_region, settings_.out_dir / file,
+                                    detail::glb_options(config_.output.glb_compression))
                         : write_mesh(lod_mesh, settings_.out_dir / file, options);
                 if (!written)
                 {
@@ -373,6 +378,16 @@ private:
         }
         written_.push_back(surfaces);
         result_.entry["surfaces"] = surfaces;
+        // The report's "before": the input as loaded, in the LODs' frame.
+        const std::string input_view = folder + "/" + kInputViewFile;
+        if (Status written = write_input_view(settings_.out_dir / input_view, *reference_, frame);
+            !written)
+        {
+            fail("write: " + written.detail);
+            return;
+        }
+        written_.push_back(input_view);
+        result_.entry["input_view"] = input_view;
         timing_["write_s"] = seconds_since(write_start);
         result_.entry["lods"] = lod_entries;
         result_.entry["status"] = "ok";
@@ -409,6 +424,15 @@ std::vector<std::string> entry_files(const nlohmann::ordered_json& entry)
         // An ok entry of an older journal, from before the city outputs: rebuilt, as its surfaces
         // file (which they are made from) is missing.
         files.push_back(building_folder(entry["id"].get<std::string>()) + "/" + kSurfacesFile);
+    }
+    if (entry.contains("input_view") && entry["input_view"].is_string())
+    {
+        files.push_back(entry["input_view"].get<std::string>());
+    }
+    else if (entry.value("status", "") == "ok" && entry.contains("id") && entry["id"].is_string())
+    {
+        // Likewise for an ok entry from before the report showed the input.
+        files.push_back(building_folder(entry["id"].get<std::string>()) + "/" + kInputViewFile);
     }
     if (!entry.contains("lods") || !entry["lods"].is_array())
     {

@@ -1,7 +1,8 @@
 // The city outputs after the buildings: everything is read back from the manifest and the
-// buildings' surfaces files, so a resumed run and the merge of cluster shards make the same
-// bytes as one uninterrupted run. The buildings go in manifest order (sorted by id), which is
-// what makes the files independent of the thread count.
+// buildings' surfaces files (and, for the report's "before", their input view files), so a resumed
+// run and the merge of cluster shards make the same bytes as one uninterrupted run. The buildings
+// go in manifest order (sorted by id), which is what makes the files independent of the thread
+// count.
 
 #include "citylod/scheduler/city_outputs.h"
 
@@ -12,6 +13,7 @@
 #include <spdlog/spdlog.h>
 
 #include "citylod/core/io.h"
+#include "citylod/scheduler/input_view.h"
 #include "citylod/scheduler/output_3dtiles.h"
 #include "citylod/scheduler/output_cityjson.h"
 #include "citylod/scheduler/run_report.h"
@@ -20,6 +22,7 @@
 #include "detail/city_outputs.h"
 #include "detail/lod_surfaces.h"
 #include "detail/manifest_document.h"
+#include "detail/output_glb.h"
 #include "detail/output_names.h"
 #include "detail/report_view.h"
 
@@ -89,6 +92,11 @@ struct LoadedBuilding
     std::vector<std::pair<std::string, std::string>> attributes;
     std::vector<LodSurfaces> lods;
     std::vector<LodError> errors;
+    Vec3d frame;
+    //! Empty: the entry has none (made before the report showed the input).
+    std::string input_view;
+    std::size_t input_vertices = 0;
+    std::size_t input_faces = 0;
 };
 
 double number_or_zero(const OrderedJson& object, const char* key)
@@ -123,6 +131,14 @@ Result<LoadedBuilding> load_building(const OrderedJson& entry, const std::string
         return lods.status;
     }
     building.lods = std::move(*lods);
+    building.frame = frame;
+    if (entry.contains("input_view") && entry["input_view"].is_string())
+    {
+        building.input_view = entry["input_view"].get<std::string>();
+    }
+    const OrderedJson& input = entry.value("input", OrderedJson());
+    building.input_vertices = static_cast<std::size_t>(number_or_zero(input, "vertices"));
+    building.input_faces = static_cast<std::size_t>(number_or_zero(input, "faces"));
     const OrderedJson& lod_entries = entry.value("lods", OrderedJson::array());
     if (!lod_entries.is_array() || lod_entries.size() != building.lods.size() ||
         building.lods.empty())
@@ -206,10 +222,28 @@ Result<std::vector<std::string>> write_report(const OrderedJson& manifest,
             {
                 meshes.push_back(&lod.mesh);
             }
+            // One input at a time: inputs are the large part, the writer never holds them all.
+            InputView input;
+            if (building.input_view.empty())
+            {
+                input.vertex_count = building.input_vertices;
+                input.face_count = building.input_faces;
+                input.omitted = "not kept by the citylod that built this building";
+            }
+            else
+            {
+                auto read = read_input_view(out_dir / building.input_view);
+                if (!read)
+                {
+                    return read.status;
+                }
+                input = std::move(*read);
+            }
             const std::string script =
                 std::string(kReportFiles) + "/buildings/" + output_name(building.id) + ".js";
-            if (Status written =
-                    write_file_atomic(out_dir / script, view_data_script(building.id, meshes));
+            if (Status written = write_file_atomic(
+                    out_dir / script,
+                    view_data_script(building.id, meshes, &input, building.frame));
                 !written)
             {
                 return written;
@@ -312,6 +346,7 @@ Status write_city_outputs(OrderedJson& manifest, const std::filesystem::path& ou
     {
         Tiles3dOptions options;
         options.to_wgs84 = wgs84_of(*georef);
+        options.glb = detail::glb_options(config.output.glb_compression);
         auto written = write_3dtiles(out_dir / kTilesFolder, buildings, *georef, options);
         if (!written)
         {

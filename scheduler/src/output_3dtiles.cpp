@@ -353,7 +353,12 @@ Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
                                          ": a vertex cannot be converted to WGS84");
             }
             files[k] = base + "_lod" + std::to_string(k) + ".glb";
-            status = write_file_atomic(dir / files[k], detail::encode_glb(glb, options.glb));
+            const Result<std::string> bytes = detail::encode_glb(glb, options.glb);
+            if (!bytes)
+            {
+                return bytes.status;
+            }
+            status = write_file_atomic(dir / files[k], *bytes);
             if (!status.ok())
             {
                 return status;

@@ -8,6 +8,8 @@
 
 #include "citylod/core/io.h"
 
+#include "detail/meshopt_encode.h"
+
 namespace citylod::scheduler
 {
 namespace detail
@@ -142,10 +144,57 @@ int add_quantised_positions(tinygltf::Model& model, std::vector<unsigned char>& 
     return static_cast<int>(model.accessors.size()) - 1;
 }
 
+// \p mesh with its vertices renumbered in order of first use by the concatenated index lists,
+// and each triangle's corners rotated as the meshopt triangle codec returns them, so the
+// compressed file decodes to the bytes of the quantised one.
+GlbMesh in_stream_order(const GlbMesh& mesh)
+{
+    GlbMesh out;
+    out.name = mesh.name;
+    std::vector<std::uint32_t> remap(mesh.positions.size(), UINT32_MAX);
+    for (std::size_t surface = 0; surface < mesh.indices.size(); ++surface)
+    {
+        for (const std::uint32_t index : mesh.indices[surface])
+        {
+            if (remap[index] == UINT32_MAX)
+            {
+                remap[index] = static_cast<std::uint32_t>(out.positions.size());
+                out.positions.push_back(mesh.positions[index]);
+            }
+            out.indices[surface].push_back(remap[index]);
+        }
+    }
+    std::vector<std::uint32_t> stream;
+    for (const auto& list : out.indices)
+    {
+        stream.insert(stream.end(), list.begin(), list.end());
+    }
+    std::vector<std::uint32_t> rotated;
+    (void)meshopt_encode_triangles(stream, &rotated);
+    auto from = rotated.begin();
+    for (auto& list : out.indices)
+    {
+        std::copy(from, from + static_cast<std::ptrdiff_t>(list.size()), list.begin());
+        from += static_cast<std::ptrdiff_t>(list.size());
+    }
+    return out;
+}
+
 }  // namespace
 
-std::string encode_glb(const GlbMesh& mesh, const GlbOptions& options)
+GlbOptions glb_options(config::GlbCompression compression)
 {
+    GlbOptions options;
+    options.quantize = compression != config::GlbCompression::none;
+    options.meshopt = compression == config::GlbCompression::meshopt;
+    return options;
+}
+
+Result<std::string> encode_glb(const GlbMesh& source, const GlbOptions& options)
+{
+    const bool compressed = options.quantize || options.meshopt;
+    const GlbMesh reordered = compressed ? in_stream_order(source) : GlbMesh{};
+    const GlbMesh& mesh = compressed ? reordered : source;
     tinygltf::Model model;
     model.asset.version = "2.0";
     model.asset.generator = "citylod";
@@ -213,6 +262,10 @@ std::string encode_glb(const GlbMesh& mesh, const GlbOptions& options)
     std::ostringstream stream;
     tinygltf::TinyGLTF writer;
     writer.WriteGltfSceneToStream(&model, stream, false, true);
+    if (options.meshopt)
+    {
+        return meshopt_compress_glb(stream.str());
+    }
     return stream.str();
 }
 
@@ -243,7 +296,12 @@ Status write_glb(const Mesh& mesh, std::span<const std::int32_t> face_region,
                                   const Vec3d& p = mesh.point(v);
                                   return std::array<double, 3>{p[0], p[2], -p[1]};
                               });
-    return write_file_atomic(path, detail::encode_glb(glb, options));
+    const Result<std::string> bytes = detail::encode_glb(glb, options);
+    if (!bytes)
+    {
+        return bytes.status;
+    }
+    return write_file_atomic(path, *bytes);
 }
 
 }  // namespace citylod::scheduler

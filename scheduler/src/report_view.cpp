@@ -13,8 +13,9 @@ namespace
 
 using Json = nlohmann::json;
 
-// The viewer: every LOD of the chosen building side by side, finest (the "before") on the left,
-// coarsest (the "after") on the right, faces coloured by the semantic rule of docs/outputs.md
+// The viewer: the chosen building's input (the "before", when its data has it and it is under
+// the face cap) and every LOD side by side, left to right from the input over the finest to the
+// coarsest LOD (the "after"), faces coloured by the semantic rule of docs/outputs.md
 // (roof red, wall light grey, downward dark grey) from their normal. Renders on demand only, with
 // preserveDrawingBuffer so a screenshot of the page shows the last frame.
 constexpr const char* kViewer = R"JS(
@@ -48,7 +49,7 @@ constexpr const char* kViewer = R"JS(
     return [0.86, 0.85, 0.82];
   }
   function geometry(lod){
-    var p = lod.points, f = lod.faces, n = f.length / 3;
+    var p = lod.points, f = lod.faces, n = f.length / 3, s = lod.scale || 1;
     var pos = new Float32Array(9 * n), col = new Float32Array(9 * n);
     for (var t = 0; t < n; ++t){
       var a = 3 * f[3*t], b = 3 * f[3*t+1], c = 3 * f[3*t+2];
@@ -58,7 +59,7 @@ constexpr const char* kViewer = R"JS(
       var len = Math.sqrt(nx*nx + ny*ny + nz*nz) || 1;
       var rgb = colour(nz / len), corners = [a, b, c];
       for (var k = 0; k < 3; ++k){
-        for (var i = 0; i < 3; ++i){ pos[9*t+3*k+i] = p[corners[k]+i]; col[9*t+3*k+i] = rgb[i]; }
+        for (var i = 0; i < 3; ++i){ pos[9*t+3*k+i] = s * p[corners[k]+i]; col[9*t+3*k+i] = rgb[i]; }
       }
     }
     var g = new THREE.BufferGeometry();
@@ -82,14 +83,21 @@ constexpr const char* kViewer = R"JS(
     }
     if (group) scene.remove(group);
     group = new THREE.Group();
-    var x = 0, box = new THREE.Box3(), labels = [];
+    var x = 0, box = new THREE.Box3(), labels = [], parts = [], input = d.input;
+    if (input) {
+      labels.push('input: ' + input.face_count + ' faces' + (input.omitted ? ' (not drawn: ' + input.omitted + ')' : ''));
+      if (!input.omitted) parts.push(input);
+    }
     d.lods.forEach(function(lod, k){
-      var g = geometry(lod), b = g.boundingBox, w = b.max.x - b.min.x;
+      labels.push('LOD ' + k + ': ' + lod.faces.length / 3 + ' faces');
+      parts.push(lod);
+    });
+    parts.forEach(function(part){
+      var g = geometry(part), b = g.boundingBox, w = b.max.x - b.min.x;
       var mesh = new THREE.Mesh(g, new THREE.MeshLambertMaterial({vertexColors: THREE.VertexColors, side: THREE.DoubleSide}));
       mesh.position.x = x - b.min.x;
       group.add(mesh);
       box.expandByObject(mesh);
-      labels.push('LOD ' + k + ': ' + lod.faces.length / 3 + ' faces');
       x += w + Math.max(2, 0.25 * w);
     });
     scene.add(group);
@@ -99,7 +107,7 @@ constexpr const char* kViewer = R"JS(
     camera.position.set(centre.x - 0.9 * r, centre.y - 2.6 * r, centre.z + 1.5 * r);
     controls.target.copy(centre);
     controls.update();
-    info.textContent = id + ' (left to right, finest to coarsest) ' + labels.join(', ');
+    info.textContent = id + ' (left to right: ' + (input ? 'input, then ' : '') + 'finest to coarsest LOD) ' + labels.join(', ');
     chooser.value = id;
     draw();
   }
@@ -218,16 +226,18 @@ Result<std::vector<std::string>> vendor_three(const std::filesystem::path& dir)
     return copied;
 }
 
-std::string view_data_script(const std::string& id, std::span<const Mesh* const> lods)
+std::string view_data_script(const std::string& id, std::span<const Mesh* const> lods,
+                             const InputView* input, const Vec3d& frame)
 {
     Json out_lods = Json::array();
     for (const Mesh* mesh : lods)
     {
-        const Vec3d origin = mesh_origin(*mesh);
+        // origin - frame first: zero for LODs stored in the frame, so their points pass unchanged.
+        const Vec3d shift = mesh_origin(*mesh) - frame;
         Json points = Json::array();
         for (const auto v : mesh->vertices())
         {
-            const Vec3d p = mesh->point(v) + origin;
+            const Vec3d p = mesh->point(v) + shift;
             for (int axis = 0; axis < 3; ++axis)
             {
                 const double rounded = std::round(p[axis] * 1000.0) / 1000.0;
@@ -244,8 +254,17 @@ std::string view_data_script(const std::string& id, std::span<const Mesh* const>
         }
         out_lods.push_back({{"points", std::move(points)}, {"faces", std::move(faces)}});
     }
-    return "citylodView.add(" + script_json(id) + "," +
-           script_json(Json{{"lods", std::move(out_lods)}}) + ");\n";
+    Json data = {{"lods", std::move(out_lods)}};
+    if (input != nullptr)
+    {
+        data["input"] = {{"vertex_count", input->vertex_count},
+                         {"face_count", input->face_count},
+                         {"omitted", input->omitted.empty() ? Json() : Json(input->omitted)},
+                         {"scale", 0.001},
+                         {"points", input->points_mm},
+                         {"faces", input->faces}};
+    }
+    return "citylodView.add(" + script_json(id) + "," + script_json(data) + ");\n";
 }
 
 std::string view_section_html(std::span<const ViewEntry> entries, const std::string& assets,

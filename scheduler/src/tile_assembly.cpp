@@ -12,6 +12,7 @@
 #include "citylod/scheduler/output_3dtiles.h"
 
 #include "detail/lod_surfaces.h"
+#include "detail/output_glb.h"
 #include "detail/output_names.h"
 #include "detail/plain_gh.h"
 
@@ -221,9 +222,11 @@ TileOutcome assemble_one(const config::RunConfig& config, const tiler::City& cit
                     folder + "/lod" + std::to_string(k) + config::extension(format);
                 WriteOptions options;
                 options.binary = config.output.ply_binary;
-                const Status written = format == config::OutputFormat::glb
-                                           ? write_glb(merged, {}, out_dir / file)
-                                           : write_mesh(merged, out_dir / file, options);
+                const Status written =
+                    format == config::OutputFormat::glb
+                        ? write_glb(merged, {}, out_dir / file,
+                                    detail::glb_options(config.output.glb_compression))
+                        : write_mesh(merged, out_dir / file, options);
                 if (!written)
                 {
                     outcome.io = written;

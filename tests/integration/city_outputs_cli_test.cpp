@@ -93,6 +93,50 @@ std::string gltf_validator(const TempDir& scratch)
                                                                                      : "";
 }
 
+// The folder holding node_modules/meshoptimizer (the reference decoder), installed when missing.
+std::string meshopt_decoder(const TempDir& scratch)
+{
+    std::filesystem::path dir;
+    if (const char* env = std::getenv("MESHOPT_DECODER_DIR"))
+    {
+        dir = env;
+    }
+    else if (const char* cache = std::getenv("XDG_CACHE_HOME"))
+    {
+        dir = std::filesystem::path(cache) / "citylod/meshoptimizer";
+    }
+    else
+    {
+        const char* home = std::getenv("HOME");
+        dir =
+            std::filesystem::path(home != nullptr ? home : "/tmp") / ".cache/citylod/meshoptimizer";
+    }
+    const auto package = dir / "node_modules/meshoptimizer/package.json";
+    if (!std::filesystem::exists(package))
+    {
+        shell("MESHOPT_DECODER_DIR=" + sh_quote(dir) + " " +
+                  sh_quote(kSource / "scripts/install-meshopt-decoder.sh"),
+              scratch);
+    }
+    return std::filesystem::exists(package) ? dir.string() : "";
+}
+
+// Summed size of the .glb files below \p folder, and how many there are.
+std::pair<std::uintmax_t, std::size_t> glb_bytes(const std::filesystem::path& folder)
+{
+    std::uintmax_t bytes = 0;
+    std::size_t count = 0;
+    for (const auto& item : std::filesystem::recursive_directory_iterator(folder))
+    {
+        if (item.path().extension() == ".glb")
+        {
+            bytes += item.file_size();
+            ++count;
+        }
+    }
+    return {bytes, count};
+}
+
 class SampleCityOutputs : public ::testing::Test
 {
 protected:
@@ -172,6 +216,7 @@ TEST_F(SampleCityOutputs, ManifestListsTheCityFilesAndTheyExist)
         if (building["status"] == "ok")
         {
             files.push_back(building["surfaces"].get<std::string>());
+            files.push_back(building["input_view"].get<std::string>());
         }
     }
     for (const std::string& file : files)
@@ -282,6 +327,71 @@ TEST_F(SampleCityOutputs, GltfValidatorAcceptsEveryGlb)
                                  sh_quote(kSchemas / "validate_gltf.cjs") + files,
                              *scratch_);
     EXPECT_EQ(check.exit_code, 0) << check.out;
+}
+
+// output.glb_compression on the same city: every meshopt .glb decodes (reference decoder, npm
+// meshoptimizer) to the bytes of its quantised twin and passes the glTF Validator. The setting is
+// part of the run id, so a meshopt run in the folder of a quantised run rebuilds every building
+// instead of reusing the quantised files.
+TEST_F(SampleCityOutputs, MeshoptGlbsDecodeToTheQuantisedBytesAndValidate)
+{
+    const std::string decoder = meshopt_decoder(*scratch_);
+    ASSERT_FALSE(decoder.empty()) << "the reference meshopt decoder could not be installed "
+                                     "(scripts/install-meshopt-decoder.sh needs node and npm)";
+    const std::string validator = gltf_validator(*scratch_);
+    ASSERT_FALSE(validator.empty()) << "the Khronos glTF Validator could not be installed";
+    const auto quantised = *scratch_ / "quantize";
+    const auto packed = *scratch_ / "meshopt";
+    auto result = run_command(run_flags(quantised, 2) + " --glb-compression quantize", *scratch_);
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    std::filesystem::copy(quantised, packed, std::filesystem::copy_options::recursive);
+    result = run_command(run_flags(packed, 2) + " --glb-compression meshopt", *scratch_);
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+
+    std::ifstream quantised_in(quantised / "manifest.json");
+    std::ifstream packed_in(packed / "manifest.json");
+    const json quantised_manifest = json::parse(quantised_in);
+    const json packed_manifest = json::parse(packed_in);
+    EXPECT_NE(packed_manifest["run_id"], quantised_manifest["run_id"]);
+    EXPECT_NE(quantised_manifest["run_id"], manifest_["run_id"]);
+    EXPECT_EQ(packed_manifest["parameters"]["output"]["glb_compression"], "meshopt");
+
+    std::string pairs;
+    std::string files;
+    for (const auto& item : std::filesystem::recursive_directory_iterator(packed))
+    {
+        if (item.path().extension() != ".glb")
+        {
+            continue;
+        }
+        const auto twin = quantised / std::filesystem::relative(item.path(), packed);
+        EXPECT_TRUE(std::filesystem::exists(twin)) << twin;
+        EXPECT_NE(read_text(item.path()).find("EXT_meshopt_compression"), std::string::npos)
+            << item.path() << ": a file of the quantised run was kept";
+        pairs += " " + sh_quote(item.path()) + " " + sh_quote(twin);
+        files += " " + sh_quote(item.path());
+    }
+    const auto decoded = shell("MESHOPT_DECODER_DIR=" + sh_quote(decoder) + " node " +
+                                   sh_quote(kSource / "tests/data/gltf/check_meshopt.cjs") + pairs,
+                               *scratch_);
+    EXPECT_EQ(decoded.exit_code, 0) << decoded.out;
+    const auto validated = shell("GLTF_VALIDATOR_DIR=" + sh_quote(validator) + " node " +
+                                     sh_quote(kSchemas / "validate_gltf.cjs") + files,
+                                 *scratch_);
+    EXPECT_EQ(validated.exit_code, 0) << validated.out;
+
+    // docs/outputs.md quotes these figures.
+    const auto [none_bytes, none_count] = glb_bytes(out());
+    const auto [quantised_bytes, quantised_count] = glb_bytes(quantised);
+    const auto [packed_bytes, packed_count] = glb_bytes(packed);
+    EXPECT_EQ(quantised_count, none_count);
+    EXPECT_EQ(packed_count, none_count);
+    EXPECT_LT(quantised_bytes, none_bytes);
+    EXPECT_LT(packed_bytes, quantised_bytes);
+    RecordProperty("glb_files", static_cast<int>(none_count));
+    RecordProperty("glb_bytes_none", std::to_string(none_bytes));
+    RecordProperty("glb_bytes_quantize", std::to_string(quantised_bytes));
+    RecordProperty("glb_bytes_meshopt", std::to_string(packed_bytes));
 }
 
 TEST_F(SampleCityOutputs, OneThreadAndAResumedRunGiveTheSameBytes)

@@ -1,7 +1,7 @@
 // The run report in a real browser: headless Chromium (Debian's chromium) opens report.html from
-// disk, the table lists every building of the manifest, and the three.js view draws a building
-// (a screenshot of the canvas is not blank). `citylod render` is checked the same way. A missing
-// browser fails these tests: they are the only check that the page works.
+// disk, the table lists every building of the manifest, and the three.js view draws a building's
+// input and LODs (a screenshot of the canvas is not blank). `citylod render` is checked the same
+// way. A missing browser fails these tests: they are the only check that the page works.
 
 #include <algorithm>
 #include <fstream>
@@ -164,9 +164,16 @@ TEST_F(ReportInBrowser, TableListsEveryBuildingAndTheViewLoads)
     }
     EXPECT_EQ(listed, ids);
     ASSERT_EQ(ids.size(), 3U);
-    // The viewer writes what it shows once three.js ran and WebGL drew the first building.
-    const std::string first = manifest_["buildings"][0]["id"].get<std::string>();
-    EXPECT_NE(dom.out.find("<span id=\"view-info\">" + first + " (left to right"),
+    // The viewer writes what it shows once three.js ran and WebGL drew the first building: its
+    // input (the manifest's face count, not LOD 0's) left of its LODs.
+    const json& building = manifest_["buildings"][0];
+    const std::string first = building["id"].get<std::string>();
+    const std::string input_faces = std::to_string(building["input"]["faces"].get<std::size_t>());
+    const std::string lod0_faces = std::to_string(building["lods"][0]["faces"].get<std::size_t>());
+    ASSERT_NE(input_faces, lod0_faces);
+    EXPECT_NE(dom.out.find("<span id=\"view-info\">" + first +
+                           " (left to right: input, then finest to coarsest LOD) input: " +
+                           input_faces + " faces, LOD 0: " + lod0_faces + " faces"),
               std::string::npos)
         << dom.out.substr(std::min(dom.out.find("view-info"), dom.out.size()), 300);
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <set>
@@ -15,6 +16,7 @@
 #include "detail/city_impl.h"
 #include "detail/discover.h"
 #include "detail/soup_components.h"
+#include "detail/tile_overlap.h"
 
 namespace citylod::tiler
 {
@@ -143,6 +145,7 @@ Result<std::shared_ptr<const City>> CityImpl::create(const CityInputSpec& spec)
         city->tiles_.push_back(ref);
     }
     CityImpl* raw = city.get();
+    city->spill_ = std::make_unique<TileSpill>(city->tiles_.size());
     city->cache_ = std::make_unique<TileCache<TileData>>(
         spec.tile_cache_bytes, [raw](std::size_t tile) { return raw->decode(tile); },
         [](const TileData& data) { return data.bytes(); });
@@ -248,15 +251,39 @@ void CityImpl::derive(TileData& data) const
 
 Result<std::shared_ptr<const TileData>> CityImpl::decode(std::size_t tile) const
 {
-    Result<TileSoup> soup = load_tile_soup(tiles_[tile].mesh_path);
-    if (!soup)
-    {
-        return soup.status;
-    }
     auto data = std::make_shared<TileData>();
-    data->soup = std::move(*soup);
+    std::optional<TileSoup> spilled = spill_ ? spill_->get(tile) : std::nullopt;
+    const bool from_spill = spilled.has_value();
+    if (from_spill)
+    {
+        data->soup = std::move(*spilled);
+    }
+    else
+    {
+        // Not spilled (no scratch file, a failed write or read): the tile file again.
+        Result<TileSoup> soup = load_tile_soup(tiles_[tile].mesh_path);
+        if (!soup)
+        {
+            return soup.status;
+        }
+        data->soup = std::move(*soup);
+    }
     apply_weld(tile, data->soup);
-    derive(*data);
+    std::optional<TriangleGrid> grid = from_spill && spec_.split == SplitStrategy::footprints
+                                           ? spill_->get_grid(tile)
+                                           : std::nullopt;
+    if (grid)
+    {
+        data->grid = std::move(*grid);
+    }
+    else
+    {
+        derive(*data);
+        if (from_spill && spec_.split == SplitStrategy::footprints)
+        {
+            spill_->put_grid(tile, data->grid);
+        }
+    }
     return std::shared_ptr<const TileData>(std::move(data));
 }
 
@@ -318,6 +345,8 @@ Status CityImpl::index_tiles()
                 terrain_.add(p);
             }
         }
+        // A tile the scratch file cannot take is read from its mesh file on a cache miss.
+        spill_->put(t, *soup);
         if (kept_bytes + soup->bytes() <= spec_.tile_cache_bytes)
         {
             kept_bytes += soup->bytes();
@@ -356,6 +385,40 @@ Status CityImpl::index_tiles()
             derive(*data);
             cache_->put(t, std::move(data));
         }
+    }
+    return check_overlaps(mean_edge);
+}
+
+Status CityImpl::check_overlaps(double mean_edge_m)
+{
+    const double width = std::max(kOverlapEdges * mean_edge_m, weld_tolerance_);
+    for (const BoxOverlap& overlap : box_overlaps(tile_boxes_, width))
+    {
+        // Boxes overlap on uneven content too (an L-shaped tile): only surface of both tiles in
+        // the overlap says that they repeat each other there.
+        std::array<std::size_t, 2> faces{};
+        for (std::size_t k = 0; k < 2; ++k)
+        {
+            Result<std::shared_ptr<const TileData>> data = tile(k == 0 ? overlap.a : overlap.b);
+            if (!data)
+            {
+                return data.status;
+            }
+            faces[k] = faces_inside((*data)->soup, overlap.rect);
+        }
+        if (faces[0] < kOverlapMinFaces || faces[1] < kOverlapMinFaces)
+        {
+            continue;
+        }
+        char size[64];
+        std::snprintf(size, sizeof size, "%.2f x %.2f m", overlap.rect[2] - overlap.rect[0],
+                      overlap.rect[3] - overlap.rect[1]);
+        warnings_.push_back(spec_.input.string() + ": tiles " + tiles_[overlap.a].name + " and " +
+                            tiles_[overlap.b].name + " overlap (" + size + ", " +
+                            std::to_string(faces[0]) + " and " + std::to_string(faces[1]) +
+                            " faces there): the export repeats the surface across their border, "
+                            "which the seam weld cannot join, so buildings there may get doubled "
+                            "faces; export tiles cut at their borders");
     }
     return Status::success();
 }

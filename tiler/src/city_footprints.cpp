@@ -3,6 +3,10 @@
 
 #include <algorithm>
 #include <limits>
+#include <map>
+
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 
 #include "detail/city_impl.h"
 #include "detail/overlay.h"
@@ -61,47 +65,68 @@ Status CityImpl::index_footprints()
     cells_ = CellIndex(footprint_cells(footprints));
 
     // Which footprints hold faces (whole or clipped pieces), the height range of those faces and
-    // the tiles they come from.
+    // the tiles they come from: the tiles are overlaid in parallel (most of opening a city after
+    // decoding), each into its own claims, which are then summed in tile order.
+    struct Claim
+    {
+        std::size_t faces = 0;
+        double zmin = std::numeric_limits<double>::infinity();
+        double zmax = -std::numeric_limits<double>::infinity();
+    };
+    std::vector<std::map<std::int32_t, Claim>> tile_claims(tiles_.size());
+    std::vector<Status> tile_status(tiles_.size());
+    tbb::parallel_for(
+        std::size_t{0}, tiles_.size(),
+        [&](std::size_t t)
+        {
+            Result<std::shared_ptr<const TileData>> data = tile(t);
+            if (!data)
+            {
+                tile_status[t] = data.status;
+                return;
+            }
+            const TileSoup& soup = (*data)->soup;
+            std::map<std::int32_t, Claim>& claims = tile_claims[t];
+            std::vector<Piece> pieces;
+            for (const Triangle& tri : soup.triangles)
+            {
+                pieces.clear();
+                overlay_triangle(soup.points[tri[0]], soup.points[tri[1]], soup.points[tri[2]],
+                                 cells_, pieces);
+                for (const Piece& piece : pieces)
+                {
+                    if (piece.owner < 0)
+                    {
+                        continue;
+                    }
+                    Claim& claim = claims[piece.owner];
+                    ++claim.faces;
+                    for (const Vec3d& p : piece.polygon)
+                    {
+                        claim.zmin = std::min(claim.zmin, p[2]);
+                        claim.zmax = std::max(claim.zmax, p[2]);
+                    }
+                }
+            }
+        },
+        tbb::simple_partitioner());
     std::vector<std::size_t> faces(footprints.size(), 0);
     std::vector<double> zmin(footprints.size(), std::numeric_limits<double>::infinity());
     std::vector<double> zmax(footprints.size(), -std::numeric_limits<double>::infinity());
     std::vector<std::vector<std::uint32_t>> contributing(footprints.size());
-    std::vector<Piece> pieces;
     for (std::size_t t = 0; t < tiles_.size(); ++t)
     {
-        Result<std::shared_ptr<const TileData>> data = tile(t);
-        if (!data)
+        if (!tile_status[t])
         {
-            return data.status;
+            return tile_status[t];
         }
-        const TileSoup& soup = (*data)->soup;
-        const auto count = [&](std::int32_t owner, const std::vector<Vec3d>& corners)
+        for (const auto& [owner, claim] : tile_claims[t])
         {
-            if (owner < 0)
-            {
-                return;
-            }
             const auto o = static_cast<std::size_t>(owner);
-            ++faces[o];
-            for (const Vec3d& p : corners)
-            {
-                zmin[o] = std::min(zmin[o], p[2]);
-                zmax[o] = std::max(zmax[o], p[2]);
-            }
-            if (contributing[o].empty() || contributing[o].back() != t)
-            {
-                contributing[o].push_back(static_cast<std::uint32_t>(t));
-            }
-        };
-        for (const Triangle& tri : soup.triangles)
-        {
-            pieces.clear();
-            overlay_triangle(soup.points[tri[0]], soup.points[tri[1]], soup.points[tri[2]], cells_,
-                             pieces);
-            for (const Piece& piece : pieces)
-            {
-                count(piece.owner, piece.polygon);
-            }
+            faces[o] += claim.faces;
+            zmin[o] = std::min(zmin[o], claim.zmin);
+            zmax[o] = std::max(zmax[o], claim.zmax);
+            contributing[o].push_back(static_cast<std::uint32_t>(t));
         }
     }
     // Footprints without any face are dropped before anything is clipped for good, so they

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "citylod/core/io.h"
 
@@ -53,36 +54,23 @@ std::size_t TileSoup::bytes() const
 
 Result<TileSoup> load_tile_soup(const std::filesystem::path& path)
 {
-    Result<LoadedMesh> loaded = read_mesh(path);
+    // read_soup: read_mesh's vertices and faces without its OpenMesh topology, which a tile never
+    // needs (about a third of a read's time, and most of its memory).
+    Result<LoadedSoup> loaded = read_soup(path);
     if (!loaded)
     {
         return loaded.status;
     }
-    const Mesh& mesh = loaded->mesh;
-    const Vec3d origin = mesh_origin(mesh);
     TileSoup soup;
-    soup.points.reserve(mesh.n_vertices());
-    for (auto v : mesh.vertices())
+    soup.points = std::move(loaded->points);
+    // Points back to export coordinates the way the mesh's would be: (file - origin) + origin.
+    for (Vec3d& p : soup.points)
     {
-        const Vec3d p = mesh.point(v) + origin;
-        soup.points.push_back(p);
+        p += loaded->origin;
         grow(soup.bbox, p);
-        if (mesh.is_boundary(v))
-        {
-            soup.boundary_vertices.push_back(static_cast<std::uint32_t>(v.idx()));
-        }
     }
-    soup.triangles.reserve(mesh.n_faces());
-    for (auto f : mesh.faces())
-    {
-        Triangle t{};
-        std::size_t k = 0;
-        for (auto v : mesh.fv_range(f))
-        {
-            t[k++] = static_cast<std::uint32_t>(v.idx());
-        }
-        soup.triangles.push_back(t);
-    }
+    soup.triangles = std::move(loaded->triangles);
+    soup.boundary_vertices = std::move(loaded->boundary_vertices);
     return soup;
 }
 

@@ -61,6 +61,10 @@ void RunFlags::add_to(CLI::App& command)
                 "Outputs: obj,ply,glb per building and LOD; cityjson,cityjsonseq,3dtiles per city")
             ->delimiter(','),
         "/output/formats", [this] { return nlohmann::json(formats_); });
+    add(command.add_option("--glb-compression", glb_compression_,
+                           "Every .glb: none, quantize (KHR_mesh_quantization) or meshopt "
+                           "(quantize + EXT_meshopt_compression)"),
+        "/output/glb_compression", [this] { return nlohmann::json(glb_compression_); });
     add(command.add_option("--memory-budget", memory_budget_mb_,
                            "Memory budget of the buildings in flight, MB (0 = half the RAM)"),
         "/memory_budget_mb", [this] { return nlohmann::json(memory_budget_mb_); });

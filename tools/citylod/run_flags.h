@@ -41,6 +41,7 @@ private:
     int threads_ = 0;
     std::string lods_;
     std::vector<std::string> formats_;
+    std::string glb_compression_;
     double memory_budget_mb_ = 0.0;
     double time_limit_s_ = 0.0;
     double memory_limit_mb_ = 0.0;

@@ -68,6 +68,22 @@ struct RepairedTopology
 void assemble_mesh(const RepairedTopology& topology, const LocalPoints& points, Mesh& mesh,
                    LoadReport& report);
 
+//! A soup checked, welded, cleaned and repaired: everything of build_mesh but the OpenMesh mesh.
+struct CleanedTopology
+{
+    Vec3d origin{0.0, 0.0, 0.0};  //!< the mesh origin; local points are soup points - origin
+    RepairedTopology topology;
+};
+
+//! The steps of build_mesh up to and including repair_topology, with its checks and errors.
+[[nodiscard]] Status clean_and_repair(const PolygonSoup& soup, std::string_view name,
+                                      const ReadOptions& options, LoadReport& report,
+                                      CleanedTopology& out);
+
+//! read_soup's back end: what build_cleaned_mesh would build, as a triangle list.
+[[nodiscard]] Status build_cleaned_soup(const PolygonSoup& soup, std::string_view name,
+                                        const ReadOptions& options, LoadedSoup& out);
+
 //! build_mesh into \p out, whose report a parser may have started (format, materials ...). Filling
 //! the caller's mesh in place matters: OpenMesh meshes have no move constructor, so every "move" of
 //! a Mesh is a deep copy.

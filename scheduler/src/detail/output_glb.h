@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "citylod/config/run_config.h"
 #include "citylod/scheduler/output_3dtiles.h"
 
 #include "detail/output_surfaces.h"
@@ -57,7 +58,14 @@ GlbMesh make_glb_mesh(const Mesh& mesh, const SurfaceSet& surfaces, std::string 
     return out;
 }
 
-//! The .glb bytes (tinygltf), KHR_mesh_quantization positions when options.quantize.
-[[nodiscard]] std::string encode_glb(const GlbMesh& mesh, const GlbOptions& options);
+//! The .glb bytes (tinygltf), KHR_mesh_quantization positions when options.quantize, every
+//! buffer view in EXT_meshopt_compression when options.meshopt. With either, the vertices are
+//! stored in the order the index stream first uses them (what the index codec compresses best)
+//! and each triangle's corners as the codec returns them, so both modes hold the same bytes.
+//! \return bad_params when the meshopt encoder refuses the layout (a bug, never a data problem).
+[[nodiscard]] Result<std::string> encode_glb(const GlbMesh& mesh, const GlbOptions& options);
+
+//! The GLB options of a run's `output.glb_compression`.
+[[nodiscard]] GlbOptions glb_options(config::GlbCompression compression);
 
 }  // namespace citylod::scheduler::detail

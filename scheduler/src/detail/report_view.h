@@ -13,6 +13,7 @@
 
 #include "citylod/core/mesh.h"
 #include "citylod/core/status.h"
+#include "citylod/scheduler/input_view.h"
 
 namespace citylod::scheduler::detail
 {
@@ -28,10 +29,13 @@ inline constexpr const char* kThreeScripts[] = {"three.min.js", "OrbitControls.j
 //! relative to \p dir, or io_error naming the missing or unwritable file.
 [[nodiscard]] Result<std::vector<std::string>> vendor_three(const std::filesystem::path& dir);
 
-//! The data script of one building: `citylodView.add(id, {lods: [{points, faces}]})`, points in
-//! the building's frame (point + mesh_origin) on a millimetre grid, finest LOD first.
-[[nodiscard]] std::string view_data_script(const std::string& id,
-                                           std::span<const Mesh* const> lods);
+//! The data script of one building: `citylodView.add(id, {input, lods: [{points, faces}]})`,
+//! points point + mesh_origin - \p frame on a millimetre grid, finest LOD first. `input` is absent
+//! without \p input, else {vertex_count, face_count, omitted (null or why not drawn), scale
+//! (metres per unit of its points), points, faces}; its points are in \p frame already.
+[[nodiscard]] std::string view_data_script(const std::string& id, std::span<const Mesh* const> lods,
+                                           const InputView* input = nullptr,
+                                           const Vec3d& frame = Vec3d(0.0, 0.0, 0.0));
 
 //! One view's entry of the page: its id and data script (relative to the page).
 struct ViewEntry

@@ -80,6 +80,7 @@ TEST(RunConfig, NonDefaultValuesRoundTrip)
     config.simplify.collapse.target_faces = 1234;
     config.lods = {{LodTarget::Kind::vertices, 2000.0}, {LodTarget::Kind::ratio, 0.5}};
     config.output.formats = {OutputFormat::ply, OutputFormat::obj};
+    config.output.glb_compression = GlbCompression::meshopt;
     config.threads = 3;
     config.limits.building_seconds = 60.0;
     config.shards = 12;
@@ -133,6 +134,9 @@ INSTANTIATE_TEST_SUITE_P(
                     "city.json: /output/formats: expected an array, got a string"},
         BadDocument{R"({"simplify": {"run_filter": 1}})",
                     "city.json: /simplify/run_filter: expected true or false, got a number"},
+        BadDocument{R"({"output": {"glb_compression": true}})",
+                    "city.json: /output/glb_compression: expected one of none, quantize, meshopt, "
+                    "got a boolean"},
         BadDocument{R"({"georeference": {"origin": [1, 2]}})",
                     "city.json: /georeference/origin: expected an array of 3 numbers, got 2 "
                     "values"},
@@ -175,6 +179,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadDocument{R"({"output": {"formats": ["gltf"]}})",
                     "city.json: /output/formats/0: must be one of obj, ply, glb, cityjson, "
                     "cityjsonseq, 3dtiles, got 'gltf'"},
+        BadDocument{R"({"output": {"glb_compression": "draco"}})",
+                    "city.json: /output/glb_compression: must be one of none, quantize, meshopt, "
+                    "got 'draco'"},
         BadDocument{R"({"select": {"bbox": [0, 0, -1, 5]}})",
                     "city.json: /select/bbox: must be [minx, miny, maxx, maxy] with min < max"},
         BadDocument{R"({"$schema": 3})", "city.json: /$schema: expected a string, got a number"}));
@@ -272,6 +279,11 @@ TEST(RunConfigOverrides, FlagsOverrideFileValuesAndAreBlamedForTheirErrors)
     const auto refused = load_run_config(dir / "city.json", bad);
     ASSERT_FALSE(refused.ok());
     EXPECT_EQ(refused.status.detail, "--threads: /threads: must be >= 1");
+    const std::vector<Override> compression = {
+        {"/output/glb_compression", "zip", "--glb-compression"}};
+    EXPECT_EQ(load_run_config(dir / "city.json", compression).status.detail,
+              "--glb-compression: /output/glb_compression: must be one of none, quantize, "
+              "meshopt, got 'zip'");
 
     // An error in a value the flags did not touch still names the file.
     testing::write_text(dir / "city.json", R"({"threads": 0, "lods": "auto"})");

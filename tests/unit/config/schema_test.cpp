@@ -118,6 +118,8 @@ TEST(ConfigSchema, RefusesWhatTheParserRefuses)
         R"({"output": {"formats": ["obj", "obj"]}})",
         R"({"output": {"formats": ["cityjson", "3dtiles"]}})",
         R"({"output": {"formats": ["gltf"]}})",
+        R"({"output": {"glb_compression": "draco"}})",
+        R"({"output": {"glb_compression": true}})",
         R"({"split": {"strategy": "voronoi"}})",
         R"({"georeference": {"origin": [1, 2]}})",
     };

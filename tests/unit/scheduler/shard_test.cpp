@@ -149,7 +149,8 @@ std::string stripped(const std::filesystem::path& manifest)
     return text.ok() ? *text : std::string();
 }
 
-// Building and tile files (relative path -> bytes): not the plan, journals, records or manifest.
+// Building, tile and report files (relative path -> bytes): not the plan, journals, records,
+// manifest or the report's timings.
 std::map<std::string, std::string> result_files(const std::filesystem::path& folder)
 {
     std::map<std::string, std::string> files;
@@ -158,7 +159,8 @@ std::map<std::string, std::string> result_files(const std::filesystem::path& fol
         const std::string relative = std::filesystem::relative(item.path(), folder).string();
         if (item.is_regular_file() &&
             (relative.rfind("buildings/", 0) == 0 || relative.rfind("tiles/", 0) == 0 ||
-             relative.rfind("failed/", 0) == 0))
+             relative.rfind("failed/", 0) == 0 || relative == "report.html" ||
+             (relative.rfind("report_files/", 0) == 0 && relative != "report_files/timing.js")))
         {
             files[relative] = testing::read_text(item.path());
         }
@@ -226,7 +228,16 @@ TEST(Shard, ShardsAreDisjointCoverTheCityAndMergeIntoTheLocalManifest)
     EXPECT_EQ(merged->buildings, 5U);
     EXPECT_EQ(merged->tiles, 2U);
     EXPECT_EQ(stripped(out / "manifest.json"), stripped(dir / "local" / "manifest.json"));
-    EXPECT_EQ(result_files(out), result_files(dir / "local"));
+    const auto merged_files = result_files(out);
+    EXPECT_EQ(merged_files, result_files(dir / "local"));
+    // The report's 3D view of every building, input included, is part of what the merge makes.
+    for (const auto& building : plan->buildings)
+    {
+        const std::string script = "report_files/buildings/" + building.id + ".js";
+        ASSERT_EQ(merged_files.count(script), 1U) << script;
+        EXPECT_NE(merged_files.at(script).find("\"input\":{"), std::string::npos) << script;
+        EXPECT_EQ(merged_files.count("buildings/" + building.id + "/input_view.json"), 1U);
+    }
 }
 
 TEST(Shard, ARecordDependsOnlyOnThePlanAndTheIndex)

@@ -15,6 +15,7 @@
 #include "terrain.h"
 #include "tile_cache.h"
 #include "tile_soup.h"
+#include "tile_spill.h"
 
 namespace citylod::tiler::detail
 {
@@ -61,6 +62,7 @@ public:
 
 private:
     Status index_tiles();
+    Status check_overlaps(double mean_edge_m);
     Status index_components();
     Status index_footprints();
     void select_buildings(std::vector<BuildingEntry> all);
@@ -88,6 +90,8 @@ private:
     SeamWeld weld_;
     TerrainGrid terrain_;
     std::unique_ptr<TileCache<TileData>> cache_;
+    //! Every tile as read by the open pass (unwelded): what a cache miss reads back.
+    std::unique_ptr<TileSpill> spill_;
     double clutter_area_ = 0.0;
 
     // components: per tile, per tile component: the building (index in all_), or -1 (clutter).

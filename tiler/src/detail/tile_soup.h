@@ -63,6 +63,8 @@ public:
     [[nodiscard]] std::size_t bytes() const;
 
 private:
+    friend class TileSpill;  // keeps grids with their tiles, bit for bit
+
     double x0_ = 0.0;
     double y0_ = 0.0;
     double cell_ = 1.0;

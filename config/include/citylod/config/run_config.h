@@ -35,6 +35,16 @@ enum class OutputFormat
     tiles3d,
 };
 
+//! How the .glb files are stored (docs/outputs.md): none (32-bit float positions), quantize
+//! (KHR_mesh_quantization: 16-bit positions) or meshopt (quantize, then EXT_meshopt_compression
+//! of every buffer view).
+enum class GlbCompression
+{
+    none,
+    quantize,
+    meshopt,
+};
+
 [[nodiscard]] const char* to_string(SplitStrategy strategy);
 [[nodiscard]] const char* to_string(OutputFormat format);
 //! ".obj", ".ply", ".glb"; "" for the city formats.
@@ -79,6 +89,8 @@ struct OutputConfig
     //! and the city files of the city formats.
     std::vector<OutputFormat> formats{OutputFormat::obj};
     bool ply_binary = true;  //!< PLY only: binary little endian (doubles), else ASCII
+    //! Every .glb of the run: the per-building and tile meshes and the 3D Tiles content.
+    GlbCompression glb_compression = GlbCompression::none;
     //! Reassemble each input tile from its buildings' LODs and its simplified terrain remainder.
     bool tiles = true;
 };

@@ -122,6 +122,22 @@ struct LoadedMesh
                                                        std::string_view name,
                                                        const ReadOptions& options = {});
 
+//! read_mesh's result as a plain triangle list, for callers that need no mesh topology (a city
+//! tile is only indexed and cut): vertex i, face f and the boundary are those of read_mesh's mesh.
+struct LoadedSoup
+{
+    std::vector<Vec3d> points;    //!< relative to origin, as the mesh's points
+    Vec3d origin{0.0, 0.0, 0.0};  //!< mesh_origin() of read_mesh's mesh
+    std::vector<std::array<std::uint32_t, 3>> triangles;  //!< corners in the face's vertex order
+    std::vector<std::uint32_t> boundary_vertices;  //!< sorted; those Mesh::is_boundary reports
+    LoadReport report;
+};
+
+//! Same reading, clean-up, repair, report and errors as read_mesh, without building the OpenMesh
+//! halfedge structure (the costliest step of a read and most of its memory); never throws.
+[[nodiscard]] Result<LoadedSoup> read_soup(const std::filesystem::path& path,
+                                           const ReadOptions& options = {});
+
 //! Builds the cleaned triangle mesh from a polygon soup (the common back end of all readers), in
 //! this order: weld (exact, then near), drop repeated consecutive corners, triangulate polygons,
 //! drop degenerate then duplicate faces, orient each component, split non-manifold edges and

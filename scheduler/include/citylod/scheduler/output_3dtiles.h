@@ -31,6 +31,10 @@ struct GlbOptions
     //! KHR_mesh_quantization: positions as normalised 16-bit integers, undone by the node's scale
     //! and translation (about 1/65535 of the mesh's extent). Off: 32-bit floats.
     bool quantize = false;
+    //! EXT_meshopt_compression of every buffer view (positions with the attribute codec, indices
+    //! with the triangle codec), as a required extension without an uncompressed copy. Meant on
+    //! top of quantize: the codecs work on bytes, and 16-bit positions repeat far more of them.
+    bool meshopt = false;
     SurfaceParams surfaces;  //!< for the roof/wall/ground materials
 };
 

@@ -85,8 +85,10 @@ struct CityInputSpec
     double ground_window_m = 30.0;
     double ground_cell_m = 1.0;
 
-    //! Memory for decoded tiles kept between load calls (least recently used are dropped).
-    std::size_t tile_cache_bytes = std::size_t{512} << 20U;
+    //! Memory for decoded tiles kept between load calls (least recently used are dropped; a
+    //! dropped tile is read back from the open pass's scratch file, which is cheap, so this stays
+    //! small: peak memory does not grow with the number of tiles).
+    std::size_t tile_cache_bytes = std::size_t{64} << 20U;
 
     std::vector<std::string> only_tiles;  //!< per-tile jobs: tiles whose buildings to list
     std::optional<std::array<double, 4>> only_bbox;  //!< minx,miny,maxx,maxy in the run CRS

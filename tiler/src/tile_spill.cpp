@@ -1,0 +1,212 @@
+#include "detail/tile_spill.h"
+
+#include <cerrno>
+#include <fcntl.h>
+#include <filesystem>
+#include <string>
+#include <system_error>
+#include <unistd.h>
+
+namespace citylod::tiler::detail
+{
+namespace
+{
+
+int make_scratch_file()
+{
+    std::error_code ec;
+    const std::filesystem::path folder = std::filesystem::temp_directory_path(ec);
+    if (ec)
+    {
+        return -1;
+    }
+    std::string name = (folder / "citylod-tiles-XXXXXX").string();
+    const int fd = ::mkstemp(name.data());
+    if (fd >= 0)
+    {
+        ::unlink(name.c_str());
+    }
+    return fd;
+}
+
+bool write_all(int fd, const void* data, std::size_t size, std::uint64_t offset)
+{
+    const auto* bytes = static_cast<const char*>(data);
+    while (size > 0)
+    {
+        const ssize_t done = ::pwrite(fd, bytes, size, static_cast<off_t>(offset));
+        if (done < 0 && errno == EINTR)
+        {
+            continue;
+        }
+        if (done <= 0)
+        {
+            return false;
+        }
+        bytes += done;
+        size -= static_cast<std::size_t>(done);
+        offset += static_cast<std::uint64_t>(done);
+    }
+    return true;
+}
+
+bool read_all(int fd, void* data, std::size_t size, std::uint64_t offset)
+{
+    auto* bytes = static_cast<char*>(data);
+    while (size > 0)
+    {
+        const ssize_t done = ::pread(fd, bytes, size, static_cast<off_t>(offset));
+        if (done < 0 && errno == EINTR)
+        {
+            continue;
+        }
+        if (done <= 0)
+        {
+            return false;
+        }
+        bytes += done;
+        size -= static_cast<std::size_t>(done);
+        offset += static_cast<std::uint64_t>(done);
+    }
+    return true;
+}
+
+template <class T>
+std::uint64_t bytes_of(const std::vector<T>& values)
+{
+    return values.size() * sizeof(T);
+}
+
+}  // namespace
+
+TileSpill::TileSpill(std::size_t tile_count) : fd_(make_scratch_file()), records_(tile_count) {}
+
+TileSpill::~TileSpill()
+{
+    if (fd_ >= 0)
+    {
+        ::close(fd_);
+    }
+}
+
+bool TileSpill::put(std::size_t tile, const TileSoup& soup)
+{
+    std::lock_guard lock(mutex_);
+    if (fd_ < 0 || tile >= records_.size())
+    {
+        return false;
+    }
+    Record record;
+    record.offset = end_;
+    record.points = soup.points.size();
+    record.triangles = soup.triangles.size();
+    record.boundary = soup.boundary_vertices.size();
+    record.bbox = soup.bbox;
+    std::uint64_t at = end_;
+    const bool written =
+        write_all(fd_, soup.points.data(), bytes_of(soup.points), at) &&
+        write_all(fd_, soup.triangles.data(), bytes_of(soup.triangles),
+                  at += bytes_of(soup.points)) &&
+        write_all(fd_, soup.boundary_vertices.data(), bytes_of(soup.boundary_vertices),
+                  at += bytes_of(soup.triangles));
+    if (!written)
+    {
+        return false;
+    }
+    end_ = at + bytes_of(soup.boundary_vertices);
+    record.present = true;
+    records_[tile] = record;
+    return true;
+}
+
+bool TileSpill::has(std::size_t tile) const
+{
+    std::lock_guard lock(mutex_);
+    return tile < records_.size() && records_[tile].present;
+}
+
+std::optional<TileSoup> TileSpill::get(std::size_t tile) const
+{
+    Record record;
+    {
+        std::lock_guard lock(mutex_);
+        if (fd_ < 0 || tile >= records_.size() || !records_[tile].present)
+        {
+            return std::nullopt;
+        }
+        record = records_[tile];
+    }
+    TileSoup soup;
+    soup.points.resize(record.points);
+    soup.triangles.resize(record.triangles);
+    soup.boundary_vertices.resize(record.boundary);
+    soup.bbox = record.bbox;
+    std::uint64_t at = record.offset;
+    const bool read = read_all(fd_, soup.points.data(), bytes_of(soup.points), at) &&
+                      read_all(fd_, soup.triangles.data(), bytes_of(soup.triangles),
+                               at += bytes_of(soup.points)) &&
+                      read_all(fd_, soup.boundary_vertices.data(), bytes_of(soup.boundary_vertices),
+                               at += bytes_of(soup.triangles));
+    if (!read)
+    {
+        return std::nullopt;
+    }
+    return soup;
+}
+
+bool TileSpill::put_grid(std::size_t tile, const TriangleGrid& grid)
+{
+    std::lock_guard lock(mutex_);
+    if (fd_ < 0 || tile >= records_.size() || !records_[tile].present || records_[tile].has_grid)
+    {
+        return false;
+    }
+    std::uint64_t at = end_;
+    if (!write_all(fd_, grid.offsets_.data(), bytes_of(grid.offsets_), at) ||
+        !write_all(fd_, grid.items_.data(), bytes_of(grid.items_), at + bytes_of(grid.offsets_)))
+    {
+        return false;
+    }
+    Record& record = records_[tile];
+    record.grid_offset = at;
+    record.grid_offsets = grid.offsets_.size();
+    record.grid_items = grid.items_.size();
+    record.grid_x0 = grid.x0_;
+    record.grid_y0 = grid.y0_;
+    record.grid_cell = grid.cell_;
+    record.grid_nx = grid.nx_;
+    record.grid_ny = grid.ny_;
+    record.has_grid = true;
+    end_ = at + bytes_of(grid.offsets_) + bytes_of(grid.items_);
+    return true;
+}
+
+std::optional<TriangleGrid> TileSpill::get_grid(std::size_t tile) const
+{
+    Record record;
+    {
+        std::lock_guard lock(mutex_);
+        if (fd_ < 0 || tile >= records_.size() || !records_[tile].has_grid)
+        {
+            return std::nullopt;
+        }
+        record = records_[tile];
+    }
+    TriangleGrid grid;
+    grid.x0_ = record.grid_x0;
+    grid.y0_ = record.grid_y0;
+    grid.cell_ = record.grid_cell;
+    grid.nx_ = record.grid_nx;
+    grid.ny_ = record.grid_ny;
+    grid.offsets_.resize(record.grid_offsets);
+    grid.items_.resize(record.grid_items);
+    if (!read_all(fd_, grid.offsets_.data(), bytes_of(grid.offsets_), record.grid_offset) ||
+        !read_all(fd_, grid.items_.data(), bytes_of(grid.items_),
+                  record.grid_offset + bytes_of(grid.offsets_)))
+    {
+        return std::nullopt;
+    }
+    return grid;
+}
+
+}  // namespace citylod::tiler::detail
