@@ -70,6 +70,10 @@ Status validate(const CollapseParams& params)
     {
         return bad("collapse.max_normal_change_deg must be in (0, 180]");
     }
+    if (!(params.max_region_lean_deg > 0.0 && params.max_region_lean_deg <= 180.0))
+    {
+        return bad("collapse.max_region_lean_deg must be in (0, 180]");
+    }
     if (!(params.min_triangle_quality >= 0.0 && params.min_triangle_quality < 1.0))
     {
         return bad("collapse.min_triangle_quality must be in [0, 1)");

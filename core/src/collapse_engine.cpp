@@ -43,9 +43,15 @@ CollapseEngine::CollapseEngine(Mesh& mesh, const Structure& structure, const Col
     face_region_.assign(structure_.face_region.begin(), structure_.face_region.end());
     auto& region_of = mesh_.property(region_of_).data_vector();
     std::copy(face_region_.begin(), face_region_.end(), region_of.begin());
+    region_normal_.reserve(structure_.regions.size());
+    for (const Region& region : structure_.regions)
+    {
+        region_normal_.push_back(load(region.plane.normal));
+    }
     mean_edge_m_ = mean_edge_length(mesh_);
     region_tolerance_m_ = params_.region_tolerance_ratio * mean_edge_m_;
     cos_max_normal_change_ = std::cos(params_.max_normal_change_deg * std::numbers::pi / 180.0);
+    cos_max_region_lean_ = std::cos(params_.max_region_lean_deg * std::numbers::pi / 180.0);
     vertices_ = mesh_.n_vertices();
     faces_ = mesh_.n_faces();
     report_.vertices_in = vertices_;
@@ -364,6 +370,10 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
     if (use_structure_ && params_.snap_to_planes)
     {
         report_.snapped_vertices = snap_to_structure(mesh_, region_of_);
+    }
+    if (params_.remove_turned_faces)
+    {
+        report_.turned_faces_removed = remove_turned_faces(mesh_, region_of_);
     }
     mesh_.garbage_collection();
     mesh_.update_face_normals();

@@ -32,6 +32,10 @@ LodSnapshot CollapseEngine::snapshot(std::size_t target, bool was_reached)
     {
         (void)snap_to_structure(lod.mesh, regions);
     }
+    if (params_.remove_turned_faces)
+    {
+        (void)remove_turned_faces(lod.mesh, regions);
+    }
     lod.mesh.garbage_collection();
     lod.mesh.update_face_normals();
     lod.face_region.reserve(lod.mesh.n_faces());

@@ -121,6 +121,21 @@ private:
         const Vec3d& r = reference_normal_[static_cast<std::size_t>(f.idx())];
         return n.x * r[0] + n.y * r[1] + n.z * r[2] <= 0.0 && r.sqrnorm() > 0.0;
     }
+    // Whether a face of region \p region with normal (direction) \p n, of squared length \p n2,
+    // leans more than max_region_lean_deg off its region's plane. The region quadric of eq. (10)
+    // assumes the region's faces lie on its plane; a face that leans that far is a fold (the
+    // filter's, carried along, or one the per-collapse limit let through by steps), turned over
+    // against the surface it stands for.
+    [[nodiscard]] bool leans_off(int region, const V3& n, double n2) const
+    {
+        const double d = dot(n, region_normal_[static_cast<std::size_t>(region)]);
+        const double c = cos_max_region_lean_;
+        return c >= 0.0 ? (d <= 0.0 || d * d < c * c * n2) : (d < 0.0 && d * d > c * c * n2);
+    }
+    // Whether face \p f of \p mesh with normal (direction) \p n counts as turned over for the final
+    // repair: leaning off its region's plane (grouped faces), otherwise turned by more than 90
+    // degrees against its normal when the collapse started.
+    [[nodiscard]] bool face_turned(int region, FaceHandle f, const V3& n) const;
     [[nodiscard]] int region_summary(VertexHandle v) const;
     // The region of a face a collapse removes, and of the two faces beside it at its third vertex.
     struct FaceLoss
@@ -158,6 +173,10 @@ private:
     [[nodiscard]] LodSnapshot snapshot(std::size_t target, bool was_reached);
     std::size_t snap_to_structure(Mesh& mesh, OpenMesh::FPropHandleT<int> regions) const;
     std::size_t repair_degenerate_faces();
+    // Removes the faces face_turned() finds by collapsing one of their edges into an endpoint,
+    // when no other face turns or degenerates with it and the quadric error stays within what the
+    // collapse reached. Returns the number of collapses.
+    std::size_t remove_turned_faces(Mesh& mesh, OpenMesh::FPropHandleT<int> regions) const;
     [[nodiscard]] bool keeps_orientation(HalfedgeHandle h, const Vec3d& p) const;
     [[nodiscard]] bool flip_keeps_orientation(HalfedgeHandle h) const;
 
@@ -185,9 +204,11 @@ private:
     OpenMesh::FPropHandleT<int> region_of_;  // travels with snapshots and garbage collection
     std::vector<int> face_region_;           // the same, flat, for the hot loop
     std::vector<Vec3d> reference_normal_;    // see store_reference_normals
+    std::vector<V3> region_normal_;          // unit normal of each region's plane, flat
     double mean_edge_m_ = 0.0;
     double region_tolerance_m_ = 0.0;
     double cos_max_normal_change_ = 0.0;
+    double cos_max_region_lean_ = -1.0;
     std::size_t vertices_ = 0;
     std::size_t faces_ = 0;
     std::size_t target_vertices_ = 0;

@@ -2,13 +2,19 @@
 // several noise levels and seeds (the other tests use one noise level and seed per shape and check
 // the final mesh only) and on the real reconstructions of the shared data set:
 // - EveryStageKeepsAValidMesh: no NaN, no degenerate face, no non-manifold vertex or edge;
-// - DISABLED_NoStageFlipsAFace: no face turned by more than 90 degrees against the reference
-//   surface around it. Still disabled because the core does not meet it everywhere: the filter's
-//   fold guard keeps eq. (5) from turning a face over against the input's surface in one step,
-//   but faces where creases meet (dormers, the tower's rim, the block's party walls) still end
-//   turned over against the truth from 15% noise on, segment and collapse keep some of them, and
-//   the collapse leaves one on the faceted tower without noise (counts before and after the
-//   guards in docs/reliability.md). Run it with --gtest_also_run_disabled_tests.
+// - DISABLED_OutputTurnsNoFaceOver: the core's output (the mesh collapse leaves, and the LOD
+//   snapshots of simplify) has no face turned by more than 90 degrees against the reference
+//   surface around it. Not met everywhere yet, hence disabled: the collapse removes the faces
+//   still turned over when it ends (CollapseParams::remove_turned_faces,
+//   core/src/collapse_engine_repair.cpp), which leaves 13 in 8 of the 63 cases instead of 64 in
+//   14 (folds at the dormers' and the tower's creases at 30% noise, the dome, one on the block and
+//   one on b9_mesh, whose removal would exceed the collapse's largest error);
+// - DISABLED_FilterAndSegmentTurnNoFaceOver: the same for the intermediate meshes of filter and
+//   segment. Not guaranteed: the filter's fold guard keeps eq. (5) from turning a face over
+//   against the input's surface in one step, but faces where creases meet (dormers, the tower's
+//   rim, the block's party walls) still end turned over against the truth from 15% noise on, and
+//   segment keeps some of them; the collapse removes most of them.
+// Counts per case in docs/reliability.md. Run them with --gtest_also_run_disabled_tests.
 //
 // The flip reference: for filter and segment, which keep the connectivity, the same face of the
 // clean truth (synthetic) or the face's vertex neighbourhood in the input (real meshes, where a
@@ -29,6 +35,7 @@
 #include "citylod/core/filter.h"
 #include "citylod/core/io.h"
 #include "citylod/core/segment.h"
+#include "citylod/core/simplify.h"
 #include "citylod/synth/building.h"
 
 #include "mesh_checks.h"
@@ -225,19 +232,55 @@ TEST_P(StagesOnSyntheticShapes, EveryStageKeepsAValidMesh)
                { EXPECT_EQ(stage_problem(mesh), "") << "after " << stage; });
 }
 
-TEST_P(StagesOnSyntheticShapes, DISABLED_NoStageFlipsAFace)
+// The intermediate meshes: not guaranteed (see the top of the file).
+TEST_P(StagesOnSyntheticShapes, DISABLED_FilterAndSegmentTurnNoFaceOver)
 {
     const auto b = building_for(GetParam());
     run_stages(b, std::get<0>(GetParam()),
                [&b](const std::string& stage, const Mesh& mesh)
                {
-                   const std::size_t flipped =
-                       stage == "collapse"
-                           ? flipped_against_nearest(mesh, b.clean, 0.5 * b.mean_edge_length_m)
-                           : flipped_against_same_faces(mesh, b.clean);
-                   EXPECT_EQ(flipped, 0U)
-                       << "after " << stage << " (" << mesh.n_faces() << " faces)";
+                   if (stage != "collapse")
+                   {
+                       EXPECT_EQ(flipped_against_same_faces(mesh, b.clean), 0U)
+                           << "after " << stage << " (" << mesh.n_faces() << " faces)";
+                   }
                });
+}
+
+TEST_P(StagesOnSyntheticShapes, DISABLED_OutputTurnsNoFaceOver)
+{
+    const auto b = building_for(GetParam());
+    const double slack = 0.5 * b.mean_edge_length_m;
+    run_stages(b, std::get<0>(GetParam()),
+               [&b, slack](const std::string& stage, const Mesh& mesh)
+               {
+                   if (stage == "collapse")
+                   {
+                       EXPECT_EQ(flipped_against_nearest(mesh, b.clean, slack), 0U)
+                           << "after collapse (" << mesh.n_faces() << " faces)";
+                   }
+               });
+    // Through simplify, with an LOD half-way to the same target: the snapshots are outputs too.
+    const Shape shape = std::get<0>(GetParam());
+    SimplifyParams params;
+    params.collapse = collapse_params_for(shape, b.planes.size());
+    const LodTarget last = params.collapse.target_ratio > 0.0
+                               ? LodTarget{LodTarget::Kind::ratio, params.collapse.target_ratio}
+                           : params.collapse.target_vertices > 0
+                               ? LodTarget{LodTarget::Kind::vertices,
+                                           static_cast<double>(params.collapse.target_vertices)}
+                               : LodTarget{LodTarget::Kind::automatic, 0.0};
+    const LodTarget lods[] = {{LodTarget::Kind::ratio, 0.5}, last};
+    Mesh mesh = b.noisy;
+    auto simplified = simplify(mesh, params, lods);
+    ASSERT_TRUE(simplified.ok()) << simplified.status.detail;
+    EXPECT_EQ(flipped_against_nearest(mesh, b.clean, slack), 0U) << "simplify";
+    ASSERT_EQ(simplified->collapse.lods.size(), 2U);
+    for (const LodSnapshot& lod : simplified->collapse.lods)
+    {
+        EXPECT_EQ(flipped_against_nearest(lod.mesh, b.clean, slack), 0U)
+            << "LOD of " << lod.target_vertices << " vertices (" << lod.mesh.n_faces() << " faces)";
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -293,20 +336,34 @@ TEST_P(StagesOnRealMeshes, EveryStageKeepsAValidMesh)
                        { EXPECT_EQ(stage_problem(mesh), "") << "after " << stage; });
 }
 
-// Filter and segment must not turn a face over against its neighbourhood before the stage, the
-// collapse must leave no face that disagrees with every input face near it.
-TEST_P(StagesOnRealMeshes, DISABLED_NoStageFlipsAFace)
+// The collapse must leave no face that disagrees with every input face near it.
+TEST_P(StagesOnRealMeshes, DISABLED_OutputTurnsNoFaceOver)
 {
     run_stages_on_file(
         GetParam(),
         [](const std::string& stage, const Mesh& before, const Mesh& mesh)
         {
-            const std::size_t flipped =
-                stage == "collapse"
-                    ? flipped_against_nearest(mesh, before, 0.5 * mean_edge_length(before))
-                    : flipped_against_regions(mesh, before);
-            EXPECT_EQ(flipped, 0U) << "after " << stage << " (" << mesh.n_faces() << " faces)";
+            if (stage == "collapse")
+            {
+                EXPECT_EQ(flipped_against_nearest(mesh, before, 0.5 * mean_edge_length(before)), 0U)
+                    << "after collapse (" << mesh.n_faces() << " faces)";
+            }
         });
+}
+
+// Filter and segment should not turn a face over against its neighbourhood before the stage: not
+// guaranteed (see the top of the file).
+TEST_P(StagesOnRealMeshes, DISABLED_FilterAndSegmentTurnNoFaceOver)
+{
+    run_stages_on_file(GetParam(),
+                       [](const std::string& stage, const Mesh& before, const Mesh& mesh)
+                       {
+                           if (stage != "collapse")
+                           {
+                               EXPECT_EQ(flipped_against_regions(mesh, before), 0U)
+                                   << "after " << stage << " (" << mesh.n_faces() << " faces)";
+                           }
+                       });
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedData, StagesOnRealMeshes,

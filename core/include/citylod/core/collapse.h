@@ -59,6 +59,16 @@ struct CollapseParams
     //! After the collapse, put vertices exactly on their region plane, contour line or corner point
     //! (hierarchical metric only). Chosen by us: it makes roofs and facades exactly planar.
     bool snap_to_planes = true;
+    //! After the collapse, and in each LOD, remove the faces turned over: grouped faces leaning
+    //! more than max_region_lean_deg off their region's plane (the plane their region quadric,
+    //! eq. 10, assumes they lie on), ungrouped faces turned by more than 90 degrees since the
+    //! collapse started. Each goes by collapsing one of its edges into an endpoint, when no other
+    //! face turns over or degenerates and the quadric error stays within the collapse's largest.
+    //! Chosen by us: no output face is turned over (docs/reliability.md, geometry robustness).
+    bool remove_turned_faces = true;
+    //! See remove_turned_faces, in (0, 180]. Chosen by us: region planes are within about 15
+    //! degrees of the surface they fit, so 75 keeps the faces left within 90 degrees of it.
+    double max_region_lean_deg = 75.0;
 };
 
 //! Why collapses were refused; each refused collapse is counted once, by its first failed check,
@@ -98,6 +108,9 @@ struct CollapseReport
     std::size_t degenerate_faces_repaired = 0;
     //! Collapses made without the region constraints, after they alone blocked an explicit target.
     std::size_t relaxed_collapses = 0;
+    //! Edges collapsed after the main loop to remove faces turned over against their region's
+    //! plane (or, ungrouped, against their normal before the collapse); docs/reliability.md.
+    std::size_t turned_faces_removed = 0;
     double max_error_m =
         0.0;  //!< largest quadric error (RMS plane distance) of an applied collapse
     CollapseRejections rejected;
