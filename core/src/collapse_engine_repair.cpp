@@ -52,7 +52,8 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
     const auto turned = [&](FaceHandle f, const V3& n)
     { return face_turned(mesh.property(regions, f), f, n); };
     // Collapsing h keeps to(h) where it is; every other face around from(h) gets to(h) as its
-    // corner and must stay non-degenerate and not turned (or, turned already, not turn further).
+    // corner and must stay non-degenerate, keep its side, and not become turned (one turned already
+    // may stay so: its own removal comes in its turn).
     const auto collapse_ok = [&](HalfedgeHandle h)
     {
         const VertexHandle from = mesh.from_vertex_handle(h);

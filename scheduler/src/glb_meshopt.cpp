@@ -81,19 +81,24 @@ Status misfit(std::size_t view, const std::string& why)
 
 Result<std::string> meshopt_compress_glb(std::string_view glb)
 {
-    if (glb.size() < 28 || glb.substr(0, 4) != "glTF" || read_u32(glb, 12) + 28 > glb.size() ||
-        read_u32(glb, 16) != kJsonChunk)
+    if (glb.size() < 28 || glb.substr(0, 4) != "glTF" ||
+        std::size_t{read_u32(glb, 12)} + 28 > glb.size() || read_u32(glb, 16) != kJsonChunk)
     {
         return Status::error(Errc::bad_params, "meshopt: not a GLB with a JSON chunk");
     }
     const std::size_t json_length = read_u32(glb, 12);
     const std::size_t bin_at = 20 + json_length;
-    if (read_u32(glb, bin_at + 4) != kBinChunk || bin_at + 8 + read_u32(glb, bin_at) > glb.size())
+    if (bin_at + 8 > glb.size() || read_u32(glb, bin_at + 4) != kBinChunk ||
+        bin_at + 8 + std::size_t{read_u32(glb, bin_at)} > glb.size())
     {
         return Status::error(Errc::bad_params, "meshopt: no binary chunk");
     }
     const std::string_view bin = glb.substr(bin_at + 8, read_u32(glb, bin_at));
-    OrderedJson json = OrderedJson::parse(glb.substr(20, json_length));
+    OrderedJson json = OrderedJson::parse(glb.substr(20, json_length), nullptr, false);
+    if (json.is_discarded() || !json.is_object())
+    {
+        return Status::error(Errc::bad_params, "meshopt: the JSON chunk is not a JSON object");
+    }
     if (json["buffers"].size() != 1)
     {
         return Status::error(Errc::bad_params, "meshopt: expected one buffer");

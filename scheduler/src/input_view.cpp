@@ -127,7 +127,8 @@ Result<InputView> read_input_view(const std::filesystem::path& path)
     {
         return bad(path, "/", "not a JSON object");
     }
-    if (document.value("format", "") != kFormat)
+    const auto format = document.find("format");
+    if (format == document.end() || !format->is_string() || *format != kFormat)
     {
         return bad(path, "/format", std::string("not \"") + kFormat + "\"");
     }
@@ -157,11 +158,12 @@ Result<InputView> read_input_view(const std::filesystem::path& path)
     const Json& points = document["points_mm"];
     const Json& faces = document["triangles"];
     const bool kept = view.omitted.empty();
-    if (points.size() != (kept ? 3 * view.vertex_count : 0))
+    // Divided, not multiplied: a crafted count must not wrap around to the array's size.
+    if (points.size() % 3 != 0 || points.size() / 3 != (kept ? view.vertex_count : 0))
     {
         return bad(path, "/points_mm", kept ? "not three numbers per vertex" : "not empty");
     }
-    if (faces.size() != (kept ? 3 * view.face_count : 0))
+    if (faces.size() % 3 != 0 || faces.size() / 3 != (kept ? view.face_count : 0))
     {
         return bad(path, "/triangles", kept ? "not three indices per face" : "not empty");
     }

@@ -1,9 +1,11 @@
 #include "detail/tile_spill.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <fcntl.h>
 #include <filesystem>
 #include <string>
+#include <sys/statvfs.h>
 #include <system_error>
 #include <unistd.h>
 
@@ -21,12 +23,31 @@ int make_scratch_file()
         return -1;
     }
     std::string name = (folder / "citylod-tiles-XXXXXX").string();
-    const int fd = ::mkstemp(name.data());
+    // Close-on-exec: a child process (the headless browser of `render`) must not hold the file.
+    const int fd = ::mkostemp(name.data(), O_CLOEXEC);
     if (fd >= 0)
     {
         ::unlink(name.c_str());
     }
     return fd;
+}
+
+// The scratch file is a speed-up only: it never takes the space the run's outputs need. It keeps
+// off the last 1 GiB or 5% of its file system (a miss then reads the tile's mesh file again).
+bool leaves_room(int fd, std::uint64_t bytes)
+{
+    struct statvfs fs
+    {
+    };
+    if (::fstatvfs(fd, &fs) != 0)
+    {
+        return false;
+    }
+    const std::uint64_t block = fs.f_frsize != 0 ? fs.f_frsize : fs.f_bsize;
+    const std::uint64_t available = static_cast<std::uint64_t>(fs.f_bavail) * block;
+    const std::uint64_t reserve = std::max<std::uint64_t>(
+        std::uint64_t{1} << 30, static_cast<std::uint64_t>(fs.f_blocks) * block / 20);
+    return available > reserve && available - reserve > bytes;
 }
 
 bool write_all(int fd, const void* data, std::size_t size, std::uint64_t offset)
@@ -102,6 +123,11 @@ bool TileSpill::put(std::size_t tile, const TileSoup& soup)
     record.triangles = soup.triangles.size();
     record.boundary = soup.boundary_vertices.size();
     record.bbox = soup.bbox;
+    if (!leaves_room(fd_, bytes_of(soup.points) + bytes_of(soup.triangles) +
+                              bytes_of(soup.boundary_vertices)))
+    {
+        return false;
+    }
     std::uint64_t at = end_;
     const bool written =
         write_all(fd_, soup.points.data(), bytes_of(soup.points), at) &&
@@ -162,7 +188,8 @@ bool TileSpill::put_grid(std::size_t tile, const TriangleGrid& grid)
         return false;
     }
     std::uint64_t at = end_;
-    if (!write_all(fd_, grid.offsets_.data(), bytes_of(grid.offsets_), at) ||
+    if (!leaves_room(fd_, bytes_of(grid.offsets_) + bytes_of(grid.items_)) ||
+        !write_all(fd_, grid.offsets_.data(), bytes_of(grid.offsets_), at) ||
         !write_all(fd_, grid.items_.data(), bytes_of(grid.items_), at + bytes_of(grid.offsets_)))
     {
         return false;

@@ -26,7 +26,8 @@ public:
     TileSpill& operator=(const TileSpill&) = delete;
 
     //! Appends \p soup as tile \p tile's record; false (and the tile stays unspilled) when the
-    //! write fails, e.g. on a full disk.
+    //! write fails or would leave less than 1 GiB or 5% of the file system free (the outputs'
+    //! space comes first).
     bool put(std::size_t tile, const TileSoup& soup);
 
     //! The soup put for \p tile, bit for bit; empty when none was put or the read failed. Safe to
