@@ -3,6 +3,7 @@
 // of the footprint file do not change the result.
 
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <thread>
 
@@ -558,20 +559,16 @@ TEST(CityFootprints, ConcurrentLoadsGiveTheSameMeshes)
     EXPECT_EQ(parallel, sequential);
 }
 
-TEST(CityFootprints, TilesReadBackFromTheScratchFileGiveIdenticalMeshes)
+// The same buildings, remainders and locks, vertex for vertex, from two opens of one city.
+void expect_same_city(const City& cached, const City& reread)
 {
-    Fixture fixture;
-    Result<std::shared_ptr<const City>> cached = City::open(fixture.spec);
-    fixture.spec.tile_cache_bytes = 1;  // no tile survives the open pass: all come back from disk
-    Result<std::shared_ptr<const City>> reread = City::open(fixture.spec);
-    ASSERT_TRUE(cached && reread);
-    ASSERT_EQ((*cached)->buildings().size(), (*reread)->buildings().size());
-    for (std::size_t i = 0; i < (*cached)->buildings().size(); ++i)
+    ASSERT_EQ(cached.buildings().size(), reread.buildings().size());
+    for (std::size_t i = 0; i < cached.buildings().size(); ++i)
     {
-        EXPECT_EQ((*cached)->buildings()[i].bbox, (*reread)->buildings()[i].bbox);
-        EXPECT_EQ((*cached)->buildings()[i].face_estimate, (*reread)->buildings()[i].face_estimate);
-        Result<BuildingMesh> a = (*cached)->load_building(i);
-        Result<BuildingMesh> b = (*reread)->load_building(i);
+        EXPECT_EQ(cached.buildings()[i].bbox, reread.buildings()[i].bbox);
+        EXPECT_EQ(cached.buildings()[i].face_estimate, reread.buildings()[i].face_estimate);
+        Result<BuildingMesh> a = cached.load_building(i);
+        Result<BuildingMesh> b = reread.load_building(i);
         ASSERT_TRUE(a && b);
         ASSERT_EQ(a->mesh.n_vertices(), b->mesh.n_vertices());
         ASSERT_EQ(a->mesh.n_faces(), b->mesh.n_faces());
@@ -581,14 +578,46 @@ TEST(CityFootprints, TilesReadBackFromTheScratchFileGiveIdenticalMeshes)
             EXPECT_EQ(a->mesh.point(v), b->mesh.point(v)) << "building " << i;
         }
     }
-    for (std::size_t t = 0; t < (*cached)->tiles().size(); ++t)
+    for (std::size_t t = 0; t < cached.tiles().size(); ++t)
     {
-        Result<BuildingMesh> a = (*cached)->load_remainder(t);
-        Result<BuildingMesh> b = (*reread)->load_remainder(t);
+        Result<BuildingMesh> a = cached.load_remainder(t);
+        Result<BuildingMesh> b = reread.load_remainder(t);
         ASSERT_TRUE(a && b);
         ASSERT_EQ(a->mesh.n_faces(), b->mesh.n_faces());
         EXPECT_EQ(a->locked_vertices, b->locked_vertices);
     }
+}
+
+TEST(CityFootprints, TilesReadBackFromTheScratchFileGiveIdenticalMeshes)
+{
+    Fixture fixture;
+    Result<std::shared_ptr<const City>> cached = City::open(fixture.spec);
+    fixture.spec.tile_cache_bytes = 1;  // no tile survives the open pass: all come back from disk
+    Result<std::shared_ptr<const City>> reread = City::open(fixture.spec);
+    ASSERT_TRUE(cached && reread);
+    expect_same_city(**cached, **reread);
+}
+
+TEST(CityFootprints, WithoutAScratchFileTilesAreReadFromTheirMeshFilesAgain)
+{
+    Fixture fixture;
+    Result<std::shared_ptr<const City>> cached = City::open(fixture.spec);
+    // No temp folder: the scratch file cannot be made, so every miss parses the tile's mesh again.
+    const char* tmpdir = std::getenv("TMPDIR");
+    const std::string saved = tmpdir != nullptr ? tmpdir : "";
+    ::setenv("TMPDIR", (fixture.dir.path() / "no such folder").c_str(), 1);
+    fixture.spec.tile_cache_bytes = 1;
+    Result<std::shared_ptr<const City>> reread = City::open(fixture.spec);
+    if (tmpdir != nullptr)
+    {
+        ::setenv("TMPDIR", saved.c_str(), 1);
+    }
+    else
+    {
+        ::unsetenv("TMPDIR");
+    }
+    ASSERT_TRUE(cached && reread);
+    expect_same_city(**cached, **reread);
 }
 
 TEST(CityFootprints, PerTileJobsCoverEveryBuildingOnce)
