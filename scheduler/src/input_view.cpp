@@ -1,12 +1,12 @@
 #include "citylod/scheduler/input_view.h"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "citylod/core/io.h"
+
+#include "detail/format_file.h"
 
 namespace citylod::scheduler
 {
@@ -19,11 +19,6 @@ constexpr const char* kFormat = "citylod-input-view";
 
 // Far beyond any building frame, well inside what a double holds exactly as an integer.
 constexpr double kMaxMillimetres = 1e15;
-
-Status bad(const std::filesystem::path& path, const std::string& where, const std::string& what)
-{
-    return Status::error(Errc::parse_error, path.string() + ": " + where + ": " + what);
-}
 
 // The text is built by hand rather than through a JSON document: an input can have 10^5 faces,
 // and the numbers are integers, so their text is the same on every platform.
@@ -115,35 +110,24 @@ Status write_input_view(const std::filesystem::path& path, const Mesh& mesh, con
 
 Result<InputView> read_input_view(const std::filesystem::path& path)
 {
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
+    Result<Json> read = detail::read_format_file<Json>(path, kFormat);
+    if (!read)
     {
-        return Status::error(Errc::io_error, path.string() + ": cannot open");
+        return read.status;
     }
-    std::stringstream text;
-    text << in.rdbuf();
-    const Json document = Json::parse(text.str(), nullptr, false);
-    if (document.is_discarded() || !document.is_object())
-    {
-        return bad(path, "/", "not a JSON object");
-    }
-    const auto format = document.find("format");
-    if (format == document.end() || !format->is_string() || *format != kFormat)
-    {
-        return bad(path, "/format", std::string("not \"") + kFormat + "\"");
-    }
+    const Json& document = *read;
     for (const char* key : {"vertices", "faces"})
     {
         if (!document.contains(key) || !document[key].is_number_unsigned())
         {
-            return bad(path, std::string("/") + key, "missing or not a count");
+            return detail::format_error(path, std::string("/") + key, "missing or not a count");
         }
     }
     for (const char* key : {"points_mm", "triangles"})
     {
         if (!document.contains(key) || !document[key].is_array())
         {
-            return bad(path, std::string("/") + key, "missing or not an array");
+            return detail::format_error(path, std::string("/") + key, "missing or not an array");
         }
     }
     InputView view;
@@ -152,7 +136,7 @@ Result<InputView> read_input_view(const std::filesystem::path& path)
     const Json& omitted = document.value("omitted", Json());
     if (!omitted.is_null() && !omitted.is_string())
     {
-        return bad(path, "/omitted", "neither null nor text");
+        return detail::format_error(path, "/omitted", "neither null nor text");
     }
     view.omitted = omitted.is_string() ? omitted.get<std::string>() : std::string();
     const Json& points = document["points_mm"];
@@ -161,18 +145,20 @@ Result<InputView> read_input_view(const std::filesystem::path& path)
     // Divided, not multiplied: a crafted count must not wrap around to the array's size.
     if (points.size() % 3 != 0 || points.size() / 3 != (kept ? view.vertex_count : 0))
     {
-        return bad(path, "/points_mm", kept ? "not three numbers per vertex" : "not empty");
+        return detail::format_error(path, "/points_mm",
+                                    kept ? "not three numbers per vertex" : "not empty");
     }
     if (faces.size() % 3 != 0 || faces.size() / 3 != (kept ? view.face_count : 0))
     {
-        return bad(path, "/triangles", kept ? "not three indices per face" : "not empty");
+        return detail::format_error(path, "/triangles",
+                                    kept ? "not three indices per face" : "not empty");
     }
     view.points_mm.reserve(points.size());
     for (std::size_t i = 0; i < points.size(); ++i)
     {
         if (!points[i].is_number_integer())
         {
-            return bad(path, "/points_mm/" + std::to_string(i), "not an integer");
+            return detail::format_error(path, "/points_mm/" + std::to_string(i), "not an integer");
         }
         view.points_mm.push_back(points[i].get<std::int64_t>());
     }
@@ -181,7 +167,8 @@ Result<InputView> read_input_view(const std::filesystem::path& path)
     {
         if (!faces[i].is_number_unsigned() || faces[i].get<std::uint64_t>() >= view.vertex_count)
         {
-            return bad(path, "/triangles/" + std::to_string(i), "not a vertex index");
+            return detail::format_error(path, "/triangles/" + std::to_string(i),
+                                        "not a vertex index");
         }
         view.faces.push_back(faces[i].get<std::uint32_t>());
     }

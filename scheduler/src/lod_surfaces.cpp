@@ -1,13 +1,13 @@
 #include "detail/lod_surfaces.h"
 
 #include <array>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "citylod/core/io.h"
+
+#include "detail/format_file.h"
 
 namespace citylod::scheduler::detail
 {
@@ -17,11 +17,6 @@ namespace
 using Json = nlohmann::ordered_json;
 
 constexpr const char* kFormat = "citylod-surfaces";
-
-Status bad(const std::filesystem::path& path, const std::string& where, const std::string& what)
-{
-    return Status::error(Errc::parse_error, path.string() + ": " + where + ": " + what);
-}
 
 }  // namespace
 
@@ -70,25 +65,15 @@ Status write_lod_surfaces(const std::filesystem::path& path, std::span<const Mes
 Result<std::vector<LodSurfaces>> read_lod_surfaces(const std::filesystem::path& path,
                                                    const Vec3d& origin)
 {
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
+    Result<Json> read = detail::read_format_file<Json>(path, kFormat);
+    if (!read)
     {
-        return Status::error(Errc::io_error, path.string() + ": cannot open");
+        return read.status;
     }
-    std::stringstream text;
-    text << in.rdbuf();
-    const Json document = Json::parse(text.str(), nullptr, false);
-    if (document.is_discarded() || !document.is_object())
-    {
-        return bad(path, "/", "not a JSON object");
-    }
-    if (document.value("format", "") != kFormat)
-    {
-        return bad(path, "/format", std::string("not \"") + kFormat + "\"");
-    }
+    const Json& document = *read;
     if (!document.contains("lods") || !document["lods"].is_array())
     {
-        return bad(path, "/lods", "missing or not an array");
+        return detail::format_error(path, "/lods", "missing or not an array");
     }
     std::vector<LodSurfaces> lods;
     for (std::size_t k = 0; k < document["lods"].size(); ++k)
@@ -99,7 +84,7 @@ Result<std::vector<LodSurfaces>> read_lod_surfaces(const std::filesystem::path& 
             !lod.contains("faces") || !lod["faces"].is_array() || !lod.contains("regions") ||
             !lod["regions"].is_array())
         {
-            return bad(path, where, "needs the arrays points, faces and regions");
+            return detail::format_error(path, where, "needs the arrays points, faces and regions");
         }
         const Json& points = lod["points"];
         const Json& faces = lod["faces"];
@@ -107,7 +92,8 @@ Result<std::vector<LodSurfaces>> read_lod_surfaces(const std::filesystem::path& 
         if (points.size() % 3 != 0 || faces.size() % 3 != 0 ||
             (!regions.empty() && regions.size() != faces.size() / 3))
         {
-            return bad(path, where, "points and faces must come in threes, one region per face");
+            return detail::format_error(
+                path, where, "points and faces must come in threes, one region per face");
         }
         LodSurfaces out;
         const std::size_t vertex_count = points.size() / 3;
@@ -119,8 +105,8 @@ Result<std::vector<LodSurfaces>> read_lod_surfaces(const std::filesystem::path& 
                 const Json& value = points[3 * i + axis];
                 if (!value.is_number())
                 {
-                    return bad(path, where + "/points/" + std::to_string(3 * i + axis),
-                               "not a number");
+                    return detail::format_error(
+                        path, where + "/points/" + std::to_string(3 * i + axis), "not a number");
                 }
                 p[static_cast<int>(axis)] = value.get<double>();
             }
@@ -134,22 +120,23 @@ Result<std::vector<LodSurfaces>> read_lod_surfaces(const std::filesystem::path& 
                 const Json& value = faces[3 * f + c];
                 if (!value.is_number_unsigned() || value.get<std::size_t>() >= vertex_count)
                 {
-                    return bad(path, where + "/faces/" + std::to_string(3 * f + c),
-                               "not a vertex index");
+                    return detail::format_error(path, where + "/faces/" + std::to_string(3 * f + c),
+                                                "not a vertex index");
                 }
                 corners[c] = VertexHandle(value.get<int>());
             }
             if (!out.mesh.add_face(corners[0], corners[1], corners[2]).is_valid())
             {
-                return bad(path, where + "/faces/" + std::to_string(3 * f),
-                           "face cannot be added (not manifold)");
+                return detail::format_error(path, where + "/faces/" + std::to_string(3 * f),
+                                            "face cannot be added (not manifold)");
             }
         }
         for (std::size_t f = 0; f < regions.size(); ++f)
         {
             if (!regions[f].is_number_integer())
             {
-                return bad(path, where + "/regions/" + std::to_string(f), "not an integer");
+                return detail::format_error(path, where + "/regions/" + std::to_string(f),
+                                            "not an integer");
             }
             out.face_region.push_back(regions[f].get<std::int32_t>());
         }

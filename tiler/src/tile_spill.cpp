@@ -50,12 +50,13 @@ bool leaves_room(int fd, std::uint64_t bytes)
     return available > reserve && available - reserve > bytes;
 }
 
-bool write_all(int fd, const void* data, std::size_t size, std::uint64_t offset)
+// pwrite or pread until \p size bytes are through (they may stop short), retrying on EINTR.
+template <class Byte, class Transfer>
+bool transfer_all(Transfer transfer, int fd, Byte* bytes, std::size_t size, std::uint64_t offset)
 {
-    const auto* bytes = static_cast<const char*>(data);
     while (size > 0)
     {
-        const ssize_t done = ::pwrite(fd, bytes, size, static_cast<off_t>(offset));
+        const ssize_t done = transfer(fd, bytes, size, static_cast<off_t>(offset));
         if (done < 0 && errno == EINTR)
         {
             continue;
@@ -71,25 +72,14 @@ bool write_all(int fd, const void* data, std::size_t size, std::uint64_t offset)
     return true;
 }
 
+bool write_all(int fd, const void* data, std::size_t size, std::uint64_t offset)
+{
+    return transfer_all(::pwrite, fd, static_cast<const char*>(data), size, offset);
+}
+
 bool read_all(int fd, void* data, std::size_t size, std::uint64_t offset)
 {
-    auto* bytes = static_cast<char*>(data);
-    while (size > 0)
-    {
-        const ssize_t done = ::pread(fd, bytes, size, static_cast<off_t>(offset));
-        if (done < 0 && errno == EINTR)
-        {
-            continue;
-        }
-        if (done <= 0)
-        {
-            return false;
-        }
-        bytes += done;
-        size -= static_cast<std::size_t>(done);
-        offset += static_cast<std::uint64_t>(done);
-    }
-    return true;
+    return transfer_all(::pread, fd, static_cast<char*>(data), size, offset);
 }
 
 template <class T>
