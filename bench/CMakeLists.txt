@@ -9,7 +9,9 @@ endforeach()
 
 # The city benchmark's baseline (scripts/bench-city.sh): the core on every building of a city in a
 # serial loop, to set the scheduler's run against.
-add_executable(bench_city_core city_core_loop.cpp)
+# The baseline runs with the CLI's allocator settings, so the comparison is of the scheduler alone.
+add_executable(bench_city_core city_core_loop.cpp ${PROJECT_SOURCE_DIR}/tools/citylod/allocator.cpp)
+target_include_directories(bench_city_core PRIVATE ${PROJECT_SOURCE_DIR}/tools/citylod)
 target_link_libraries(bench_city_core PRIVATE citylod::scheduler citylod::config citylod::tiler
                       citylod::core TBB::tbb)
 citylod_set_warnings(bench_city_core)

@@ -43,18 +43,21 @@ const Prepared& prepared(double edge_m, bool noisy)
                                                     .edge_length_m = edge_m,
                                                     .noise_ratio = noisy ? 0.2 : 0.0});
         std::vector<Vec3d> normals;
+        SegmentParams params;
         if (noisy)
         {
             p.mesh = building.noisy;
             auto filtered = filter(p.mesh, {});
             normals = std::move(filtered->face_normals);
+            // As simplify() does: the noise the filter removed drives plane regularization.
+            params.position_noise_m = filtered->rms_total_displacement_m;
         }
         else
         {
             p.mesh = building.clean;
             p.mesh.update_face_normals();
         }
-        auto structure = segment(p.mesh, normals, {});
+        auto structure = segment(p.mesh, normals, params);
         p.structure = std::move(*structure);
         it = cache.emplace(std::make_pair(edge_m, noisy), std::move(p)).first;
     }

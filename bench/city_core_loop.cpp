@@ -19,6 +19,8 @@
 #include "citylod/scheduler/run.h"
 #include "citylod/tiler/city.h"
 
+#include "allocator.h"
+
 namespace
 {
 
@@ -40,6 +42,7 @@ int fail(const std::string& message)
 int main(int argc, char** argv)
 {
     using namespace citylod;
+    cli::tune_allocator();
     if (argc != 2)
     {
         return fail("usage: bench_city_core CONFIG.json");

@@ -5,12 +5,13 @@
 # A city of 4 such tiles (same tile size and density) shows whether peak memory grows with the
 # number of tiles. Prints one line per run and a summary table.
 #
-# Usage: scripts/bench-city.sh [BUILD_DIR] [EDGE_M]   (defaults: build/release, 0.21 m: ~5.4 M faces in 16 tiles)
+# Usage: scripts/bench-city.sh [BUILD_DIR] [EDGE_M]   (defaults: build/release, 0.2 m: 5.27 M building
+# faces in 16 tiles, 11.6 M faces in the tiles with the terrain)
 # BENCH_CITY_WORK=DIR puts the cities and outputs in DIR instead of out/bench-city.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
-edge=${2:-0.21}
+edge=${2:-0.2}
 citylod=$build/tools/citylod
 core_loop=$build/bench/bench_city_core
 work=${BENCH_CITY_WORK:-out/bench-city}  # another folder for runs side by side
@@ -73,4 +74,18 @@ for city in city16 city4; do
     awk -v c="$city" -v t1="$t1" -v t2="$t2" -v loop="$loop" -v load="$load" -v open="$open" 'BEGIN {
         printf "bench-city: %s: run on 1 thread / (open + load + core loop) = %.2f, speed-up on 2 threads %.2fx (efficiency %.0f%%)\n",
                c, t1 / (open + load + loop), t1 / t2, 50 * t1 / t2 }'
+    # Where the wall time goes: opening the city (before the manifest's clock starts), the
+    # buildings, the city outputs; the speed-up of each phase shows which one holds the whole back.
+    faces=$(grep -o '"faces_in": [0-9]*' "$work/$city-core-loop.log" | grep -o '[0-9]*$')
+    for threads in 1 2; do
+        wall=$(awk '{print $1}' "$work/$city-run-t$threads.time")
+        python3 - "$work/$city-out-t$threads/manifest.json" "$wall" "$city" "$threads" "$faces" <<'PY'
+import json, sys
+timing = json.load(open(sys.argv[1]))["timing"]
+wall, faces = float(sys.argv[2]), int(sys.argv[5])
+print(f"bench-city: {sys.argv[3]} t{sys.argv[4]}: open {wall - timing['total_s']:.1f} s, "
+      f"buildings {timing['buildings_s']:.1f} s, outputs {timing['outputs_s']:.1f} s, "
+      f"{faces / wall / 1000:.0f} k faces/s")
+PY
+    done
 done

@@ -6,24 +6,10 @@
 # there. Needs Node.js >= 18 and npm; without them it prints why and exits 0 (the tests then fail).
 # Folder: $MESHOPT_DECODER_DIR, else ${XDG_CACHE_HOME:-$HOME/.cache}/citylod/meshoptimizer.
 set -euo pipefail
+# shellcheck source=scripts/lib/npm-tool.sh
+. "$(dirname "$0")/lib/npm-tool.sh"
 
 version=1.3.0
 dir=${MESHOPT_DECODER_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/citylod/meshoptimizer}
 
-if [ -f "$dir/node_modules/meshoptimizer/package.json" ]; then
-    echo "meshoptimizer: present in $dir"
-    exit 0
-fi
-if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
-    echo "meshoptimizer: node or npm missing, not installed (the meshopt decoding tests will fail)"
-    exit 0
-fi
-mkdir -p "$dir"
-# --offline first: a machine that installed it once has it in npm's cache.
-if npm install --prefix "$dir" --no-audit --no-fund --offline "meshoptimizer@$version" >/dev/null 2>&1 ||
-    npm install --prefix "$dir" --no-audit --no-fund "meshoptimizer@$version" >/dev/null; then
-    echo "meshoptimizer: $version installed in $dir"
-else
-    echo "meshoptimizer: npm install failed (the meshopt decoding tests will fail)" >&2
-    exit 0
-fi
+npm_tool_install meshoptimizer "$version" "$dir" "the meshopt decoding tests will fail"

@@ -58,9 +58,6 @@ if(NOT CITYLOD_CORE_ONLY)
         citylod::synth GDAL::GDAL)
     citylod_add_test_exe(scheduler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/scheduler "unit;scheduler"
         citylod::scheduler citylod::synth nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
-    # Its support headers declare two `testing` namespaces (citylod:: and citylod::scheduler::) that
-    # the files pick by lookup; in one translation unit they would shadow each other.
-    set_target_properties(scheduler_tests PROPERTIES UNITY_BUILD OFF)
     target_include_directories(scheduler_tests SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
     # The output tests that run external validators (node) also carry the integration label.
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES

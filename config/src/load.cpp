@@ -1,5 +1,7 @@
 #include "citylod/config/load.h"
 
+#include <algorithm>
+
 #include "citylod/config/json_file.h"
 
 #include "detail/run_config_codec.h"
@@ -207,6 +209,22 @@ Status validate_for_run(const RunConfig& config)
         return Status::error(Errc::bad_params,
                              "/split/footprints: the footprints split needs a footprint file "
                              "(--footprints FILE)");
+    }
+    // The whole-run mesh is streamed from the tiles' meshes, read back from their obj or ply.
+    if (config.output.city_mesh)
+    {
+        const auto& formats = config.output.formats;
+        if (!config.output.tiles)
+        {
+            return Status::error(Errc::bad_params,
+                                 "/output/city_mesh: needs the tile meshes (output.tiles true)");
+        }
+        if (std::find(formats.begin(), formats.end(), OutputFormat::obj) == formats.end() &&
+            std::find(formats.begin(), formats.end(), OutputFormat::ply) == formats.end())
+        {
+            return Status::error(Errc::bad_params,
+                                 "/output/city_mesh: needs obj or ply in output.formats");
+        }
     }
     return Status::success();
 }

@@ -151,13 +151,14 @@ ObjectCodec<SplitConfig> split_codec()
         .field("id_field", &SplitConfig::id_field, text(),
                "footprint attribute holding the building id; empty = the feature id")
         .field("margin_m", &SplitConfig::margin_m, number(non_negative),
-               "buffer of each footprint before clipping, metres")
+               "buffer of each footprint before clipping, metres; 0 = cut at the outline "
+               "(walls on it are split by their noise)")
         .field("weld_tolerance_m", &SplitConfig::weld_tolerance_m, number(non_negative),
                "seam welding distance, metres; 0 = derived from the data")
         .field("min_component_area_m2", &SplitConfig::min_component_area_m2, number(non_negative),
                "smaller components are clutter, m2; 0 = derived")
         .field("keep_small_components", &SplitConfig::keep_small_components, boolean(),
-               "keep the clutter as buildings of their own")
+               "keep the clutter in the tile remainders instead of dropping it")
         .field("split_ground", &SplitConfig::split_ground, boolean(),
                "cut the terrain off by height above ground (components)");
     return c;
@@ -206,7 +207,10 @@ ObjectCodec<OutputConfig> output_codec()
                "every .glb: none (float positions), quantize (KHR_mesh_quantization) or meshopt "
                "(quantize plus EXT_meshopt_compression)")
         .field("tiles", &OutputConfig::tiles, boolean(),
-               "reassemble each input tile: its buildings' LODs plus its simplified terrain");
+               "reassemble each input tile: its buildings' LODs plus its simplified terrain")
+        .field("city_mesh", &OutputConfig::city_mesh, boolean(),
+               "also one merged mesh per LOD for the whole run (city/lodK.obj, .ply), in the "
+               "first tile's frame; needs tiles and obj or ply");
     return c;
 }
 

@@ -110,7 +110,16 @@ ObjectCodec<SegmentParams> segment_codec()
         .field("seed_order", &SegmentParams::seed_order,
                enumeration<SeedOrder>(
                    {{SeedOrder::flatness, "flatness"}, {SeedOrder::face_index, "face_index"}}),
-               "region growing seeds: flatness (flattest first) or face_index (Algorithm 1)");
+               "region growing seeds: flatness (flattest first) or face_index (Algorithm 1)")
+        .field("regularize", &SegmentParams::regularize, boolean(),
+               "snap noisy planes to vertical, horizontal and the main azimuth (ours)")
+        .field("regularize_sigmas", &SegmentParams::regularize_sigmas, number(),
+               "snap only within this many standard errors of the plane's normal")
+        .field("regularize_max_deg", &SegmentParams::regularize_max_deg, number(),
+               "never snap a normal further than this, degrees")
+        .field("position_noise_m", &SegmentParams::position_noise_m, number(),
+               "input position noise for the snap test; 0 = from the filter, else each region's "
+               "RMS");
     const std::vector<std::string> keys = c.keys();
     c.validate(
         [keys](const SegmentParams& params, const std::string& path)
@@ -150,7 +159,11 @@ ObjectCodec<CollapseParams> collapse_codec()
         .field("lock_boundary", &CollapseParams::lock_boundary, boolean(),
                "border vertices never move and are never removed")
         .field("snap_to_planes", &CollapseParams::snap_to_planes, boolean(),
-               "after the collapse, put vertices exactly on their plane, line or corner");
+               "after the collapse, put vertices exactly on their plane, line or corner")
+        .field("remove_turned_faces", &CollapseParams::remove_turned_faces, boolean(),
+               "a last step removes faces turned over against their region's plane")
+        .field("max_region_lean_deg", &CollapseParams::max_region_lean_deg, number(),
+               "a grouped face leaning more than this off its plane is turned, in (0,180]");
     const std::vector<std::string> keys = c.keys();
     c.validate(
         [keys](const CollapseParams& params, const std::string& path)

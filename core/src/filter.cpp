@@ -371,14 +371,24 @@ Result<FilterReport> filter(Mesh& mesh, const FilterParams& params)
     {
         report.degenerate_faces = reduce(partials, face_blocks, false).count;
     }
+    // The mesh still holds the input positions here; serial, so the sum is deterministic.
+    double squared_sum = 0.0;
+    std::size_t free_vertices = 0;
     for (std::size_t v = 0; v < nv; ++v)
     {
         const VertexHandle vh(static_cast<int>(topology.vertex_order[v]));
         if (!mesh.status(vh).deleted())
         {
+            if (topology.vertex_fixed[v] == 0 && !topology.faces_of_vertex(v).empty())
+            {
+                squared_sum += (points[v] - mesh.point(vh)).sqrnorm();
+                ++free_vertices;
+            }
             mesh.set_point(vh, points[v]);
         }
     }
+    report.rms_total_displacement_m =
+        free_vertices > 0 ? std::sqrt(squared_sum / static_cast<double>(free_vertices)) : 0.0;
     report.face_normals.assign(nf, Vec3d(0.0, 0.0, 0.0));
     for (std::size_t f = 0; f < nf; ++f)
     {

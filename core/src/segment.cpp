@@ -7,7 +7,8 @@
 // Pipeline (each step in its own file, see detail/segment_internal.h):
 //   1. region growing on the filtered normals (segment_grow.cpp)
 //   2. region graph, small-region reassignment (eq. 6) and coplanar merging (segment_refine.cpp)
-//   3. least-squares planes, area-weighted PCA (here)
+//   3. least-squares planes, area-weighted PCA (here), and their regularization
+//      (segment_regularize.cpp, ours)
 //   4. contour edges, intersection lines, vertex projection (segment_contour.cpp)
 
 #include "citylod/core/segment.h"
@@ -179,6 +180,18 @@ Status validate(const SegmentParams& params)
     {
         return bad("max_projection_m must be finite and >= 0");
     }
+    if (!detail::finite_non_negative(params.regularize_sigmas))
+    {
+        return bad("regularize_sigmas must be finite and >= 0");
+    }
+    if (!valid_angle(params.regularize_max_deg, true))
+    {
+        return bad("regularize_max_deg must be in [0, 90)");
+    }
+    if (!detail::finite_non_negative(params.position_noise_m))
+    {
+        return bad("position_noise_m must be finite and >= 0");
+    }
     if (params.seed_order != SeedOrder::flatness && params.seed_order != SeedOrder::face_index)
     {
         return bad("unknown seed_order");
@@ -252,6 +265,22 @@ Result<Structure> segment(Mesh& mesh, std::span<const Vec3d> face_normals,
 
     std::vector<Region> by_first_face;
     fit_region_planes(mesh, faces, region, count, reference, by_first_face);
+    if (params.regularize)
+    {
+        stats.regularize_sigmas = params.regularize_sigmas;
+        stats.regularize_max_deg = params.regularize_max_deg;
+        stats.position_noise_m = params.position_noise_m;
+        const detail::RegularizeCounts snapped = detail::regularize_planes(
+            mesh, faces, region,
+            detail::RegularizeSettings{.sigmas = params.regularize_sigmas,
+                                       .max_deg = params.regularize_max_deg,
+                                       .position_noise_m = params.position_noise_m},
+            by_first_face);
+        stats.planes_snapped_horizontal = snapped.horizontal;
+        stats.planes_snapped_vertical = snapped.vertical;
+        stats.planes_snapped_azimuth = snapped.azimuth;
+        stats.main_azimuth_deg = snapped.main_azimuth_deg;
+    }
     // Largest first: callers listing planes see the main facades and roofs at the top. The ids from
     // refine_regions follow each region's smallest face, so stable sorting breaks ties by it.
     std::vector<std::int32_t> order(static_cast<std::size_t>(count));

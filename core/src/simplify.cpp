@@ -124,7 +124,14 @@ Result<SimplifyReport> simplify(Mesh& mesh, const SimplifyParams& params,
         return cancelled;
     }
     const auto segment_start = std::chrono::steady_clock::now();
-    auto structure = segment(mesh, normals, params.segment);
+    // The filtered surface no longer shows the noise its planes were estimated from; what the
+    // filter moved does (a caller's own value wins).
+    SegmentParams segment_params = params.segment;
+    if (params.run_filter && segment_params.position_noise_m == 0.0)
+    {
+        segment_params.position_noise_m = report.filter.rms_total_displacement_m;
+    }
+    auto structure = segment(mesh, normals, segment_params);
     if (!structure)
     {
         return structure.status;

@@ -241,7 +241,11 @@ private:
 
         const auto simplify_start = Clock::now();
         fault_point(FaultPoint::simplify);
-        auto simplified = simplify(mesh, config_.simplify, config_.lods, locks, &progress);
+        auto simplified =
+            segment_fault(ref_.id)
+                ? Result<SimplifyReport>(Status::error(
+                      Errc::invalid_geometry, "segment: failed on purpose (CITYLOD_FAULT_FAIL)"))
+                : simplify(mesh, config_.simplify, config_.lods, locks, &progress);
         std::string metric = to_string(config_.simplify.collapse.metric);
         if (!simplified && simplified.status.code != Errc::cancelled && config_.fallback_gh &&
             simplified.status.code != Errc::bad_params)

@@ -19,6 +19,7 @@
 #include "citylod/scheduler/run_report.h"
 #include "citylod/tiler/georef.h"
 
+#include "detail/city_mesh.h"
 #include "detail/city_outputs.h"
 #include "detail/lod_surfaces.h"
 #include "detail/manifest_document.h"
@@ -357,6 +358,15 @@ Status write_city_outputs(OrderedJson& manifest, const std::filesystem::path& ou
             outputs["tiles"].push_back(std::string(kTilesFolder) + "/" + file);
         }
         outputs["tileset"] = std::string(kTilesFolder) + "/tileset.json";
+    }
+    if (config.output.city_mesh)
+    {
+        auto city = write_city_mesh(manifest, out_dir, config);
+        if (!city)
+        {
+            return city.status;
+        }
+        manifest["city"] = std::move(*city);
     }
     outputs["report"] = nullptr;
     outputs["report_files"] = OrderedJson::array();

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <csignal>
 #include <cstdlib>
+#include <string>
 
 #include <spdlog/spdlog.h>
 
@@ -35,6 +36,28 @@ const std::optional<FaultKill>& configured()
         return parsed;
     }();
     return fault;
+}
+
+// The building CITYLOD_FAULT_FAIL names; empty when unset or malformed (warned once).
+const std::string& segment_fault_id()
+{
+    static const std::string id = []() -> std::string
+    {
+        constexpr std::string_view kPrefix = "segment:";
+        const char* value = std::getenv("CITYLOD_FAULT_FAIL");
+        if (value == nullptr || *value == '\0')
+        {
+            return {};
+        }
+        const std::string_view text(value);
+        if (text.substr(0, kPrefix.size()) != kPrefix || text.size() == kPrefix.size())
+        {
+            spdlog::warn("CITYLOD_FAULT_FAIL ignored: '{}' is not segment:<building id>", text);
+            return {};
+        }
+        return std::string(text.substr(kPrefix.size()));
+    }();
+    return id;
 }
 
 }  // namespace
@@ -81,6 +104,12 @@ void fault_point(FaultPoint point)
     {
         std::raise(SIGKILL);
     }
+}
+
+bool segment_fault(std::string_view building_id)
+{
+    const std::string& id = segment_fault_id();
+    return !id.empty() && id == building_id;
 }
 
 }  // namespace citylod::scheduler::detail

@@ -10,10 +10,9 @@
 #include <tbb/task_arena.h>
 
 #include "citylod/config/load.h"
-#include "citylod/scheduler/threads.h"
 
 #include "detail/hash.h"
-#include "detail/identity.h"
+#include "detail/identity_arena.h"
 
 namespace citylod::scheduler
 {
@@ -86,15 +85,9 @@ Result<Plan> make_plan(const config::RunConfig& config, const tiler::City& city,
                                                    std::to_string(kMaxShards) + "], got " +
                                                    std::to_string(shards));
     }
-    std::string thread_error;
-    const std::optional<int> threads = resolve_thread_count(config.threads, &thread_error);
-    if (!threads)
-    {
-        return Status::error(Errc::bad_params, thread_error);
-    }
-    tbb::task_arena arena(*threads);
-    auto identity = arena.execute(
-        [&] { return detail::compute_identity(config, city, config.metrics, tool_version); });
+    tbb::task_arena arena;
+    auto identity =
+        detail::compute_identity_in_arena(arena, config, city, config.metrics, tool_version);
     if (!identity)
     {
         return identity.status;

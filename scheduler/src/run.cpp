@@ -33,7 +33,7 @@
 
 #include "detail/building_job.h"
 #include "detail/city_outputs.h"
-#include "detail/identity.h"
+#include "detail/identity_arena.h"
 #include "detail/journal.h"
 #include "detail/manifest_document.h"
 #include "detail/output_guard.h"
@@ -241,18 +241,12 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
     {
         return guarded;
     }
-    std::string thread_error;
-    const std::optional<int> threads = resolve_thread_count(config.threads, &thread_error);
-    if (!threads)
-    {
-        return Status::error(Errc::bad_params, thread_error);
-    }
-    tbb::task_arena arena(*threads);
-
     const ErrorParams& error_params = config.metrics;
     const auto hash_start = Clock::now();
-    auto identity = arena.execute(
-        [&] { return detail::compute_identity(config, city, error_params, context.tool_version); });
+    tbb::task_arena arena;
+    int threads = 1;
+    auto identity = detail::compute_identity_in_arena(arena, config, city, error_params,
+                                                      context.tool_version, &threads);
     if (!identity)
     {
         return identity.status;
@@ -363,7 +357,7 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
             std::size_t next = 0;
             std::size_t in_flight = 0;
             double in_flight_bytes = 0.0;
-            const auto max_in_flight = static_cast<std::size_t>(*threads);
+            const auto max_in_flight = static_cast<std::size_t>(threads);
 
             flow::graph graph;
             using Admit = flow::multifunction_node<Freed, std::tuple<std::size_t>>;
@@ -494,8 +488,24 @@ Result<RunSummary> run(const config::RunConfig& config, const RunContext& contex
     {
         return status;
     }
+    auto city = open_city(config);
+    if (!city)
+    {
+        return city.status;
+    }
+    return run_city(config, **city, context);
+}
+
+Result<std::shared_ptr<const tiler::City>> open_city(const config::RunConfig& config)
+{
     const auto open_start = Clock::now();
-    auto city = tiler::City::open(city_input_spec(config));
+    // A count that does not resolve is reported by the run; the city then opens on the default
+    // arena.
+    const std::optional<int> threads = resolve_thread_count(config.threads, nullptr);
+    tbb::task_arena arena(threads ? *threads : tbb::task_arena::automatic);
+    Result<std::shared_ptr<const tiler::City>> city =
+        Status::error(Errc::io_error, config.input.path.string() + ": not opened");
+    arena.execute([&] { city = tiler::City::open(city_input_spec(config)); });
     if (!city)
     {
         return city.status;
@@ -507,7 +517,7 @@ Result<RunSummary> run(const config::RunConfig& config, const RunContext& contex
     spdlog::info("{}: {} tiles, {} buildings ({:.1f} s to index)",
                  config.resolve(config.input.path).string(), (*city)->tiles().size(),
                  (*city)->buildings().size(), seconds_since(open_start));
-    return run_city(config, **city, context);
+    return city;
 }
 
 }  // namespace citylod::scheduler

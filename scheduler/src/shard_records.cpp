@@ -3,22 +3,17 @@
 
 #include <chrono>
 #include <fstream>
-#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <tbb/task_arena.h>
 
-#include "citylod/core/io.h"
 #include "citylod/scheduler/manifest.h"
 #include "citylod/scheduler/shard.h"
-#include "citylod/scheduler/threads.h"
 
-#include "detail/city_outputs.h"
-#include "detail/identity.h"
-#include "detail/manifest_document.h"
+#include "detail/identity_arena.h"
+#include "detail/merge_output.h"
 #include "detail/plan_check.h"
-#include "detail/tile_assembly.h"
 
 namespace citylod::scheduler
 {
@@ -147,15 +142,9 @@ Result<MergeSummary> merge_shards(const config::RunConfig& config, const tiler::
     {
         return status;
     }
-    std::string thread_error;
-    const std::optional<int> threads = resolve_thread_count(config.threads, &thread_error);
-    if (!threads)
-    {
-        return Status::error(Errc::bad_params, thread_error);
-    }
-    tbb::task_arena arena(*threads);
-    auto identity = arena.execute(
-        [&] { return detail::compute_identity(config, city, config.metrics, tool_version); });
+    tbb::task_arena arena;
+    auto identity =
+        detail::compute_identity_in_arena(arena, config, city, config.metrics, tool_version);
     if (!identity)
     {
         return identity.status;
@@ -190,61 +179,8 @@ Result<MergeSummary> merge_shards(const config::RunConfig& config, const tiler::
     {
         return merged.status;
     }
-    OrderedJson document = OrderedJson::parse(*merged);
-    std::map<std::string, OrderedJson> by_id;
-    for (auto& entry : document["buildings"])
-    {
-        // The id first: json's assignment takes its operand by value, moved before the key.
-        std::string id = entry["id"].get<std::string>();
-        by_id[id] = std::move(entry);
-    }
-    // In the city's order, as a local run hands them to the tile assembly.
-    std::vector<OrderedJson> entries;
-    for (const tiler::BuildingRef& building : city.buildings())
-    {
-        entries.push_back(std::move(by_id[building.id]));
-    }
-    std::vector<OrderedJson> tiles;
-    const auto tiles_start = std::chrono::steady_clock::now();
-    if (config.output.tiles && !config.select.bbox)
-    {
-        auto assembled =
-            arena.execute([&] { return detail::assemble_tiles(config, city, out_dir, entries); });
-        if (!assembled)
-        {
-            return assembled.status;
-        }
-        tiles = std::move(*assembled);
-    }
-    const auto seconds = [](auto from)
-    { return std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count(); };
-    OrderedJson timing = document["timing"];
-    timing["tiles_s"] = seconds(tiles_start);
-    timing["merge_s"] = seconds(start);
-    OrderedJson manifest =
-        detail::assemble_manifest(document, std::move(entries), std::move(tiles), timing);
-    // The whole-city outputs a local run writes after its buildings, from the same manifest
-    // (a local run over a selection writes none).
-    if (!config.select.bbox && config.select.tiles.empty())
-    {
-        const auto outputs_start = std::chrono::steady_clock::now();
-        if (Status written = detail::write_city_outputs(manifest, out_dir, config); !written)
-        {
-            return written;
-        }
-        manifest["timing"]["outputs_s"] = seconds(outputs_start);
-    }
-    summary.buildings = manifest["summary"]["buildings"].get<std::size_t>();
-    summary.ok = manifest["summary"]["ok"].get<std::size_t>();
-    summary.failed = manifest["summary"]["failed"].get<std::size_t>();
-    summary.tiles = manifest["summary"]["tiles"].get<std::size_t>();
-    summary.manifest = out_dir / "manifest.json";
-    if (Status written = write_file_atomic(summary.manifest, detail::dump_manifest(manifest));
-        !written)
-    {
-        return written;
-    }
-    return summary;
+    return detail::write_merged_outputs(config, city, arena, out_dir, OrderedJson::parse(*merged),
+                                        start);
 }
 
 }  // namespace citylod::scheduler

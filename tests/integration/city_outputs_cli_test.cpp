@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
+#include "npm_package.h"
 
 namespace citylod
 {
@@ -19,6 +20,7 @@ namespace
 {
 
 using nlohmann::json;
+using testing::quoted;
 using testing::read_text;
 using testing::run_command;
 using testing::TempDir;
@@ -27,28 +29,11 @@ const std::filesystem::path kSource = CITYLOD_SOURCE_DIR;
 const std::filesystem::path kSchemas = kSource / "tests/data/schemas";
 const std::filesystem::path kCity = kSource / "data/sample/city";
 
-std::string sh_quote(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
-
-// A shell command's exit code and output (stdout and stderr together).
-testing::CommandResult shell(const std::string& command, const TempDir& scratch)
-{
-    const auto out = scratch / "shell.txt";
-    const int status = std::system((command + " >" + sh_quote(out) + " 2>&1").c_str());
-    testing::CommandResult result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = read_text(out);
-    return result;
-}
-
 std::string run_flags(const std::filesystem::path& out, int threads)
 {
-    return "run --input " + sh_quote(kCity) + " --footprints " +
-           sh_quote(kCity / "footprints.gpkg") + " --out " + sh_quote(out) +
-           " --formats obj,ply,glb,cityjson,cityjsonseq,3dtiles" + " --progress none --threads " +
-           std::to_string(threads);
+    return "run --input " + quoted(kCity) + " --footprints " + quoted(kCity / "footprints.gpkg") +
+           " --out " + quoted(out) + " --formats obj,ply,glb,cityjson,cityjsonseq,3dtiles" +
+           " --progress none --threads " + std::to_string(threads);
 }
 
 // Every file below \p folder that does not hold timings (relative path -> bytes).
@@ -65,60 +50,6 @@ std::map<std::string, std::string> outputs_without_timing(const std::filesystem:
         }
     }
     return files;
-}
-
-// The folder holding node_modules/gltf-validator, installed by the project's script when missing.
-std::string gltf_validator(const TempDir& scratch)
-{
-    std::filesystem::path dir;
-    if (const char* env = std::getenv("GLTF_VALIDATOR_DIR"))
-    {
-        dir = env;
-    }
-    else if (const char* cache = std::getenv("XDG_CACHE_HOME"))
-    {
-        dir = std::filesystem::path(cache) / "citylod/gltf-validator";
-    }
-    else
-    {
-        const char* home = std::getenv("HOME");
-        dir = std::filesystem::path(home != nullptr ? home : "/tmp") /
-              ".cache/citylod/gltf-validator";
-    }
-    if (!std::filesystem::exists(dir / "node_modules/gltf-validator/package.json"))
-    {
-        shell(sh_quote(kSource / "scripts/install-gltf-validator.sh"), scratch);
-    }
-    return std::filesystem::exists(dir / "node_modules/gltf-validator/package.json") ? dir.string()
-                                                                                     : "";
-}
-
-// The folder holding node_modules/meshoptimizer (the reference decoder), installed when missing.
-std::string meshopt_decoder(const TempDir& scratch)
-{
-    std::filesystem::path dir;
-    if (const char* env = std::getenv("MESHOPT_DECODER_DIR"))
-    {
-        dir = env;
-    }
-    else if (const char* cache = std::getenv("XDG_CACHE_HOME"))
-    {
-        dir = std::filesystem::path(cache) / "citylod/meshoptimizer";
-    }
-    else
-    {
-        const char* home = std::getenv("HOME");
-        dir =
-            std::filesystem::path(home != nullptr ? home : "/tmp") / ".cache/citylod/meshoptimizer";
-    }
-    const auto package = dir / "node_modules/meshoptimizer/package.json";
-    if (!std::filesystem::exists(package))
-    {
-        shell("MESHOPT_DECODER_DIR=" + sh_quote(dir) + " " +
-                  sh_quote(kSource / "scripts/install-meshopt-decoder.sh"),
-              scratch);
-    }
-    return std::filesystem::exists(package) ? dir.string() : "";
 }
 
 // Summed size of the .glb files below \p folder, and how many there are.
@@ -223,19 +154,17 @@ TEST_F(SampleCityOutputs, ManifestListsTheCityFilesAndTheyExist)
     {
         EXPECT_TRUE(std::filesystem::is_regular_file(out() / file)) << file;
     }
-    const auto check = shell("python3 " + sh_quote(kSchemas / "validate_json.py") + " " +
-                                 sh_quote(kSource / "docs/manifest.schema.json") + " " +
-                                 sh_quote(out() / "manifest.json"),
-                             *scratch_);
+    const auto check = testing::shell("python3 " + quoted(kSchemas / "validate_json.py") + " " +
+                                      quoted(kSource / "docs/manifest.schema.json") + " " +
+                                      quoted(out() / "manifest.json"));
     EXPECT_EQ(check.exit_code, 0) << check.out;
 }
 
 TEST_F(SampleCityOutputs, CityJsonIsSchemaValidWithEveryBuildingOnce)
 {
-    const auto check = shell("python3 " + sh_quote(kSchemas / "validate_json.py") + " " +
-                                 sh_quote(kSchemas / "cityjson-2.0/cityjson.schema.json") + " " +
-                                 sh_quote(out() / "city.city.json"),
-                             *scratch_);
+    const auto check = testing::shell("python3 " + quoted(kSchemas / "validate_json.py") + " " +
+                                      quoted(kSchemas / "cityjson-2.0/cityjson.schema.json") + " " +
+                                      quoted(out() / "city.city.json"));
     EXPECT_EQ(check.exit_code, 0) << check.out;
     std::ifstream in(out() / "city.city.json");
     const json city = json::parse(in);
@@ -265,27 +194,24 @@ TEST_F(SampleCityOutputs, CityJsonSeqHeaderAndFeaturesAreSchemaValid)
     {
         const auto file = *scratch_ / ("feature" + std::to_string(n) + ".json");
         testing::write_text(file, line);
-        features += " " + sh_quote(file);
+        features += " " + quoted(file);
         ids.insert(json::parse(line)["id"].get<std::string>());
     }
     EXPECT_EQ(std::set<std::string>(ids.begin(), ids.end()), ok_ids_);
     EXPECT_EQ(ids.size(), ok_ids_.size());
-    const std::string validate = "python3 " + sh_quote(kSchemas / "validate_json.py") + " ";
-    auto check = shell(validate + sh_quote(kSchemas / "cityjson-2.0/cityjson.schema.json") + " " +
-                           sh_quote(*scratch_ / "header.json"),
-                       *scratch_);
+    const std::string validate = "python3 " + quoted(kSchemas / "validate_json.py") + " ";
+    auto check = testing::shell(validate + quoted(kSchemas / "cityjson-2.0/cityjson.schema.json") +
+                                " " + quoted(*scratch_ / "header.json"));
     EXPECT_EQ(check.exit_code, 0) << check.out;
-    check =
-        shell(validate + sh_quote(kSchemas / "cityjson-2.0/cityjsonfeature.schema.json") + features,
-              *scratch_);
+    check = testing::shell(
+        validate + quoted(kSchemas / "cityjson-2.0/cityjsonfeature.schema.json") + features);
     EXPECT_EQ(check.exit_code, 0) << check.out;
 }
 
 TEST_F(SampleCityOutputs, TilesetIsValidAndHoldsEveryBuildingOnce)
 {
-    const auto check = shell("python3 " + sh_quote(kSchemas / "validate_tileset.py") +
-                                 " --strict " + sh_quote(out() / "tiles/tileset.json"),
-                             *scratch_);
+    const auto check = testing::shell("python3 " + quoted(kSchemas / "validate_tileset.py") +
+                                      " --strict " + quoted(out() / "tiles/tileset.json"));
     EXPECT_EQ(check.exit_code, 0) << check.out;
     std::ifstream in(out() / "tiles/tileset.json");
     const json tileset = json::parse(in);
@@ -302,7 +228,8 @@ TEST_F(SampleCityOutputs, TilesetIsValidAndHoldsEveryBuildingOnce)
 
 TEST_F(SampleCityOutputs, GltfValidatorAcceptsEveryGlb)
 {
-    const std::string validator = gltf_validator(*scratch_);
+    const std::filesystem::path validator = testing::npm_package_dir(
+        "gltf-validator", "GLTF_VALIDATOR_DIR", "install-gltf-validator.sh");
     ASSERT_FALSE(validator.empty())
         << "the Khronos glTF Validator could not be installed (scripts/install-gltf-validator.sh "
            "needs node and npm)";
@@ -312,7 +239,7 @@ TEST_F(SampleCityOutputs, GltfValidatorAcceptsEveryGlb)
     {
         if (item.path().extension() == ".glb")
         {
-            files += " " + sh_quote(item.path());
+            files += " " + quoted(item.path());
             ++count;
         }
     }
@@ -323,9 +250,8 @@ TEST_F(SampleCityOutputs, GltfValidatorAcceptsEveryGlb)
         lods += building["lods"].size();
     }
     EXPECT_GE(count, 2 * lods);
-    const auto check = shell("GLTF_VALIDATOR_DIR=" + sh_quote(validator) + " node " +
-                                 sh_quote(kSchemas / "validate_gltf.cjs") + files,
-                             *scratch_);
+    const auto check = testing::shell("GLTF_VALIDATOR_DIR=" + quoted(validator) + " node " +
+                                      quoted(kSchemas / "validate_gltf.cjs") + files);
     EXPECT_EQ(check.exit_code, 0) << check.out;
 }
 
@@ -335,10 +261,12 @@ TEST_F(SampleCityOutputs, GltfValidatorAcceptsEveryGlb)
 // instead of reusing the quantised files.
 TEST_F(SampleCityOutputs, MeshoptGlbsDecodeToTheQuantisedBytesAndValidate)
 {
-    const std::string decoder = meshopt_decoder(*scratch_);
+    const std::filesystem::path decoder = testing::npm_package_dir(
+        "meshoptimizer", "MESHOPT_DECODER_DIR", "install-meshopt-decoder.sh");
     ASSERT_FALSE(decoder.empty()) << "the reference meshopt decoder could not be installed "
                                      "(scripts/install-meshopt-decoder.sh needs node and npm)";
-    const std::string validator = gltf_validator(*scratch_);
+    const std::filesystem::path validator = testing::npm_package_dir(
+        "gltf-validator", "GLTF_VALIDATOR_DIR", "install-gltf-validator.sh");
     ASSERT_FALSE(validator.empty()) << "the Khronos glTF Validator could not be installed";
     const auto quantised = *scratch_ / "quantize";
     const auto packed = *scratch_ / "meshopt";
@@ -368,16 +296,15 @@ TEST_F(SampleCityOutputs, MeshoptGlbsDecodeToTheQuantisedBytesAndValidate)
         EXPECT_TRUE(std::filesystem::exists(twin)) << twin;
         EXPECT_NE(read_text(item.path()).find("EXT_meshopt_compression"), std::string::npos)
             << item.path() << ": a file of the quantised run was kept";
-        pairs += " " + sh_quote(item.path()) + " " + sh_quote(twin);
-        files += " " + sh_quote(item.path());
+        pairs += " " + quoted(item.path()) + " " + quoted(twin);
+        files += " " + quoted(item.path());
     }
-    const auto decoded = shell("MESHOPT_DECODER_DIR=" + sh_quote(decoder) + " node " +
-                                   sh_quote(kSource / "tests/data/gltf/check_meshopt.cjs") + pairs,
-                               *scratch_);
+    const auto decoded =
+        testing::shell("MESHOPT_DECODER_DIR=" + quoted(decoder) + " node " +
+                       quoted(kSource / "tests/data/gltf/check_meshopt.cjs") + pairs);
     EXPECT_EQ(decoded.exit_code, 0) << decoded.out;
-    const auto validated = shell("GLTF_VALIDATOR_DIR=" + sh_quote(validator) + " node " +
-                                     sh_quote(kSchemas / "validate_gltf.cjs") + files,
-                                 *scratch_);
+    const auto validated = testing::shell("GLTF_VALIDATOR_DIR=" + quoted(validator) + " node " +
+                                          quoted(kSchemas / "validate_gltf.cjs") + files);
     EXPECT_EQ(validated.exit_code, 0) << validated.out;
 
     // docs/outputs.md quotes these figures.

@@ -145,6 +145,50 @@ TEST(Cli, SimplifyMeetsTheVertexTargetAndKeepsTheOrigin)
     }
 }
 
+// Plane regularization is on by default and --no-regularize turns it off, in both commands that
+// segment; the dormer house at 20 % noise has small walls that only regularization makes vertical.
+TEST(Cli, NoRegularizeKeepsTheLeastSquaresPlanes)
+{
+    TempDir dir;
+    const auto house = synth::make_building(
+        {.shape = synth::Shape::dormers, .edge_length_m = 0.5, .noise_ratio = 0.2, .seed = 5});
+    const auto input = dir / "dormers.ply";
+    ASSERT_TRUE(write_mesh(house.noisy, input).ok());
+    const auto vertical_planes = [&](const std::string& flags)
+    {
+        const auto planes = dir / "planes.json";
+        const auto result =
+            run_command("-q segment " + quoted(input) + " " + quoted(dir / "regions.ply") +
+                            " --planes " + quoted(planes) + flags,
+                        dir);
+        EXPECT_EQ(result.exit_code, 0) << result.err;
+        const auto written = nlohmann::json::parse(testing::read_text(planes));
+        std::size_t vertical = 0;
+        for (const auto& plane : written["planes"])
+        {
+            vertical += plane["normal"][2].get<double>() == 0.0 ? 1 : 0;
+        }
+        return vertical;
+    };
+    EXPECT_GE(vertical_planes(""), 10U);
+    EXPECT_EQ(vertical_planes(" --no-regularize"), 0U);
+
+    for (const std::string flags : {"", " --no-regularize"})
+    {
+        const auto report_path = dir / "report.json";
+        const auto result =
+            run_command("-q simplify " + quoted(input) + " " + quoted(dir / "out.obj") +
+                            " --report " + quoted(report_path) + flags,
+                        dir);
+        ASSERT_EQ(result.exit_code, 0) << result.err;
+        const auto report = nlohmann::json::parse(testing::read_text(report_path));
+        const auto& regularized = report["regularized"];
+        EXPECT_EQ(regularized["enabled"].get<bool>(), flags.empty());
+        EXPECT_EQ(regularized["vertical"].get<std::size_t>() > 0, flags.empty());
+        EXPECT_EQ(regularized["position_noise_m"].get<double>() > 0.0, flags.empty());
+    }
+}
+
 TEST(Cli, LodChainWritesOneFilePerLevel)
 {
     TempDir dir;

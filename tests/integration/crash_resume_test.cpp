@@ -29,14 +29,6 @@ using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
 
-// Four synthetic houses 40 m apart in one OBJ, one building per connected component.
-void write_city(const std::filesystem::path& path)
-{
-    const synth::Shape shapes[] = {synth::Shape::gable, synth::Shape::flat, synth::Shape::hip,
-                                   synth::Shape::l_shape};
-    testing::write_houses(path, 4, shapes, 0.1, 11);
-}
-
 std::size_t journal_lines(const std::filesystem::path& out)
 {
     std::ifstream in(out / "journal.jsonl");
@@ -68,8 +60,6 @@ std::set<std::string> journaled_files(const std::filesystem::path& out)
     return files;
 }
 
-const char* const kFlags = " --threads 1 --allow-local --lods 0.3,auto --progress none";
-
 struct KillCase
 {
     const char* point;
@@ -84,8 +74,9 @@ TEST_P(CrashResume, KilledRunResumesToTheBytesOfAnUninterruptedRun)
 {
     const KillCase param = GetParam();
     TempDir dir;
-    write_city(dir / "city.obj");
-    const std::string common = std::string(kFlags) + " --input " + quoted(dir / "city.obj");
+    testing::write_mixed_houses(dir / "city.obj", 4, /*first_seed=*/11);
+    const std::string common = " --threads 1" + std::string(testing::kQuickRunFlags) + " --input " +
+                               quoted(dir / "city.obj");
     const auto clean = run_command("run --out " + quoted(dir / "clean") + common, dir);
     ASSERT_EQ(clean.exit_code, 0) << clean.err;
 
@@ -159,11 +150,11 @@ INSTANTIATE_TEST_SUITE_P(KillPoints, CrashResume,
 TEST(CrashResumeHook, MalformedValueIsReportedAndIgnored)
 {
     TempDir dir;
-    write_city(dir / "city.obj");
+    testing::write_mixed_houses(dir / "city.obj", 4, /*first_seed=*/11);
     const std::string command = "exec env CITYLOD_FAULT_KILL=render:0 " + std::string(CITYLOD_EXE) +
-                                " run --out " + quoted(dir / "typo") + kFlags + " --input " +
-                                quoted(dir / "city.obj") + " >/dev/null 2>" +
-                                quoted(dir / "err.txt");
+                                " run --out " + quoted(dir / "typo") + " --threads 1" +
+                                testing::kQuickRunFlags + " --input " + quoted(dir / "city.obj") +
+                                " >/dev/null 2>" + quoted(dir / "err.txt");
     const int status = std::system(command.c_str());
     ASSERT_TRUE(WIFEXITED(status)) << status;
     EXPECT_EQ(WEXITSTATUS(status), 0);

@@ -74,27 +74,27 @@ TEST(CliEval, JsonReportsBothDirectionsAndPlanes)
                         quoted(files.planes) + " --json --samples 20000 --threads 2",
                     dir);
     ASSERT_EQ(result.exit_code, 0) << result.err;
-    const auto json = nlohmann::json::parse(result.out);
-    const double diagonal = json["bbox_diagonal_m"].get<double>();
+    const auto metrics = nlohmann::json::parse(result.out);
+    const double diagonal = metrics["bbox_diagonal_m"].get<double>();
     EXPECT_NEAR(diagonal, std::sqrt(10.0 * 10.0 + 8.0 * 8.0 + 8.0 * 8.0), 1e-6);
     const double sigma = 0.2 * files.building.mean_edge_length_m;
     for (const char* direction : {"reference_to_result", "result_to_reference",
                                   "reference_samples_to_result", "result_vertices_to_reference"})
     {
-        const auto& s = json[direction];
+        const auto& s = metrics[direction];
         const double mean = s["mean_m"].get<double>();
         EXPECT_GT(mean, 0.1 * sigma) << direction;
         EXPECT_LT(mean, 2.0 * sigma) << direction;
         EXPECT_GE(s["rms_m"].get<double>(), mean) << direction;
         EXPECT_GE(s["max_m"].get<double>(), s["rms_m"].get<double>()) << direction;
         EXPECT_NEAR(s["mean_pct"].get<double>(), 100.0 * mean / diagonal, 1e-9) << direction;
-        EXPECT_LE(s["max_m"].get<double>(), json["hausdorff_m"].get<double>()) << direction;
+        EXPECT_LE(s["max_m"].get<double>(), metrics["hausdorff_m"].get<double>()) << direction;
     }
-    EXPECT_EQ(json["reference_to_result"]["points"].get<std::size_t>(),
+    EXPECT_EQ(metrics["reference_to_result"]["points"].get<std::size_t>(),
               files.building.clean.n_vertices());
-    EXPECT_EQ(json["result_to_reference"]["points"].get<std::size_t>(), 20000U);
-    EXPECT_EQ(json["planes"]["true_planes"].get<std::size_t>(), files.building.planes.size());
-    EXPECT_EQ(json["planes"]["per_plane"].size(), files.building.planes.size());
+    EXPECT_EQ(metrics["result_to_reference"]["points"].get<std::size_t>(), 20000U);
+    EXPECT_EQ(metrics["planes"]["true_planes"].get<std::size_t>(), files.building.planes.size());
+    EXPECT_EQ(metrics["planes"]["per_plane"].size(), files.building.planes.size());
 
     // The truth against itself keeps every plane, at no distance.
     const auto self =
@@ -213,10 +213,10 @@ TEST(CliEval, SimplifyReportHoldsTheErrorOfEachLod)
             " --json",
         dir);
     ASSERT_EQ(eval.exit_code, 0) << eval.err;
-    const auto json = nlohmann::json::parse(eval.out);
-    EXPECT_NEAR(json["reference_to_result"]["mean_m"].get<double>(),
+    const auto metrics = nlohmann::json::parse(eval.out);
+    EXPECT_NEAR(metrics["reference_to_result"]["mean_m"].get<double>(),
                 report["outputs"][1]["error"]["mean_m"].get<double>(), 1e-9);
-    EXPECT_NEAR(json["hausdorff_m"].get<double>(),
+    EXPECT_NEAR(metrics["hausdorff_m"].get<double>(),
                 report["outputs"][1]["error"]["hausdorff_m"].get<double>(), 1e-9);
 }
 

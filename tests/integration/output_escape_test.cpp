@@ -20,14 +20,10 @@ namespace
 {
 
 using nlohmann::json;
+using testing::kSmallBuildingRunFlags;
 using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
-
-// Buildings this small would be taken as clutter by the derived area threshold.
-const char* const kFlags =
-    " --allow-local --lods auto --threads 1 --progress none"
-    " --set /split/min_component_area_m2=1";
 
 std::size_t file_count(const std::filesystem::path& folder)
 {
@@ -46,9 +42,9 @@ TEST(OutputEscape, SymlinkedSubfolderInTheOutputIsRefusedBeforeAnyWrite)
     std::filesystem::create_directories(dir / "elsewhere");
     std::filesystem::create_directories(dir / "out");
     std::filesystem::create_directory_symlink(dir / "elsewhere", dir / "out/buildings");
-    const auto result = run_command(
-        "-q run --input " + quoted(dir / "city.obj") + " --out " + quoted(dir / "out") + kFlags,
-        dir);
+    const auto result = run_command("-q run --input " + quoted(dir / "city.obj") + " --out " +
+                                        quoted(dir / "out") + kSmallBuildingRunFlags,
+                                    dir);
     EXPECT_EQ(result.exit_code, 1) << result.err;
     EXPECT_EQ(testing::line_count(result.err), 1U) << result.err;
     EXPECT_NE(result.err.find((dir / "out/buildings").string() + ": a symbolic link (to " +
@@ -66,8 +62,8 @@ TEST(OutputEscape, SymlinkPlacedBeforeAResumeIsRefused)
 {
     TempDir dir;
     testing::write_pyramids(dir / "city.obj");
-    const std::string command =
-        "run --input " + quoted(dir / "city.obj") + " --out " + quoted(dir / "out") + kFlags;
+    const std::string command = "run --input " + quoted(dir / "city.obj") + " --out " +
+                                quoted(dir / "out") + kSmallBuildingRunFlags;
     ASSERT_EQ(run_command(command, dir).exit_code, 0);
     const json manifest = json::parse(testing::read_text(dir / "out/manifest.json"));
     ASSERT_EQ(manifest["buildings"].size(), 2U);
@@ -117,8 +113,8 @@ TEST(OutputEscape, JournalEntryNamingOutsideFilesIsNotReused)
 {
     TempDir dir;
     testing::write_pyramids(dir / "city.obj");
-    const std::string command =
-        "run --input " + quoted(dir / "city.obj") + " --out " + quoted(dir / "out") + kFlags;
+    const std::string command = "run --input " + quoted(dir / "city.obj") + " --out " +
+                                quoted(dir / "out") + kSmallBuildingRunFlags;
     ASSERT_EQ(run_command(command, dir).exit_code, 0);
     std::vector<json> records;
     {

@@ -25,24 +25,9 @@ namespace
 {
 
 using nlohmann::json;
-using testing::read_text;
+using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
-
-std::string sh_quote(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
-
-testing::CommandResult shell(const std::string& command, const TempDir& scratch)
-{
-    const auto out = scratch / "shell.txt";
-    const int status = std::system((command + " >" + sh_quote(out) + " 2>&1").c_str());
-    testing::CommandResult result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = read_text(out);
-    return result;
-}
 
 // Headless Chromium with WebGL on the CPU (SwiftShader); root needs --no-sandbox.
 std::string browser(const TempDir& scratch)
@@ -51,7 +36,7 @@ std::string browser(const TempDir& scratch)
         "chromium --headless=new --disable-gpu --use-angle=swiftshader "
         "--enable-unsafe-swiftshader --hide-scrollbars --no-first-run "
         "--virtual-time-budget=5000 --user-data-dir=" +
-        sh_quote(scratch / "profile");
+        quoted(scratch / "profile");
     if (::geteuid() == 0)
     {
         command += " --no-sandbox";
@@ -108,7 +93,7 @@ PngStats png_stats(const std::filesystem::path& png, const TempDir& scratch)
 {
     testing::write_text(scratch / "png_stats.py", kPngStats);
     const auto result =
-        shell("python3 " + sh_quote(scratch / "png_stats.py") + " " + sh_quote(png), scratch);
+        testing::shell("python3 " + quoted(scratch / "png_stats.py") + " " + quoted(png));
     PngStats stats;
     EXPECT_EQ(result.exit_code, 0) << result.out;
     std::istringstream(result.out) >> stats.width >> stats.height >> stats.drawn >> stats.colours;
@@ -116,7 +101,7 @@ PngStats png_stats(const std::filesystem::path& png, const TempDir& scratch)
 }
 
 // Three synthetic houses 40 m apart in one OBJ, split into buildings by components.
-void write_city(const std::filesystem::path& path)
+void write_report_city(const std::filesystem::path& path)
 {
     const synth::Shape shapes[] = {synth::Shape::gable, synth::Shape::hip, synth::Shape::l_shape};
     testing::write_houses(path, 3, shapes, 0.05, 11);
@@ -127,15 +112,14 @@ class ReportInBrowser : public ::testing::Test
 protected:
     void SetUp() override
     {
-        ASSERT_EQ(shell("command -v chromium", dir_).exit_code, 0)
+        ASSERT_EQ(testing::shell("command -v chromium").exit_code, 0)
             << "headless Chromium is needed for the report's browser test: install Debian's "
                "chromium (scripts/bootstrap.sh does)";
-        write_city(dir_ / "city.obj");
-        const auto result = run_command("run --input " + sh_quote(dir_ / "city.obj") +
-                                            " --allow-local --lods 0.3,auto --progress none "
-                                            "--out " +
-                                            sh_quote(dir_ / "out"),
-                                        dir_);
+        write_report_city(dir_ / "city.obj");
+        const auto result =
+            run_command("run --input " + quoted(dir_ / "city.obj") + testing::kQuickRunFlags +
+                            " --out " + quoted(dir_ / "out"),
+                        dir_);
         ASSERT_EQ(result.exit_code, 0) << result.err;
         std::ifstream in(dir_ / "out/manifest.json");
         manifest_ = json::parse(in);
@@ -148,7 +132,8 @@ protected:
 TEST_F(ReportInBrowser, TableListsEveryBuildingAndTheViewLoads)
 {
     const std::string url = "file://" + (dir_ / "out/report.html").string();
-    const auto dom = shell(browser(dir_) + " --dump-dom " + sh_quote(url), dir_);
+    const auto dom =
+        testing::shell(browser(dir_) + " --dump-dom " + quoted(std::filesystem::path(url)));
     ASSERT_EQ(dom.exit_code, 0) << dom.out;
     std::set<std::string> listed;
     const std::regex cell(R"re(<td class="id" data-v="([^"]*)")re");
@@ -181,10 +166,9 @@ TEST_F(ReportInBrowser, TableListsEveryBuildingAndTheViewLoads)
 TEST_F(ReportInBrowser, ViewDrawsANonBlankCanvas)
 {
     const std::string url = "file://" + (dir_ / "out/report.html").string() + "#view-only";
-    const auto shot =
-        shell(browser(dir_) + " --window-size=960,480 --screenshot=" + sh_quote(dir_ / "view.png") +
-                  " " + sh_quote(url),
-              dir_);
+    const auto shot = testing::shell(
+        browser(dir_) + " --window-size=960,480 --screenshot=" + quoted(dir_ / "view.png") + " " +
+        quoted(std::filesystem::path(url)));
     ASSERT_EQ(shot.exit_code, 0) << shot.out;
     const PngStats stats = png_stats(dir_ / "view.png", dir_);
     EXPECT_EQ(stats.width, 960);
@@ -198,8 +182,8 @@ TEST_F(ReportInBrowser, ViewDrawsANonBlankCanvas)
 TEST_F(ReportInBrowser, RenderCommandWritesAStillImage)
 {
     const std::string lod = manifest_["buildings"][1]["lods"][0]["file"].get<std::string>();
-    const auto result = run_command("render " + sh_quote(dir_ / "out" / lod) + " " +
-                                        sh_quote(dir_ / "house.png") + " --width 640 --height 400",
+    const auto result = run_command("render " + quoted(dir_ / "out" / lod) + " " +
+                                        quoted(dir_ / "house.png") + " --width 640 --height 400",
                                     dir_);
     ASSERT_EQ(result.exit_code, 0) << result.err;
     const PngStats stats = png_stats(dir_ / "house.png", dir_);
@@ -208,8 +192,8 @@ TEST_F(ReportInBrowser, RenderCommandWritesAStillImage)
     EXPECT_GT(stats.drawn, 0.05);
     EXPECT_GT(stats.colours, 20);
 
-    const auto missing = run_command(
-        "render " + sh_quote(dir_ / "none.obj") + " " + sh_quote(dir_ / "none.png"), dir_);
+    const auto missing =
+        run_command("render " + quoted(dir_ / "none.obj") + " " + quoted(dir_ / "none.png"), dir_);
     EXPECT_NE(missing.exit_code, 0);
     EXPECT_EQ(testing::line_count(missing.err), 1U) << missing.err;
     EXPECT_FALSE(std::filesystem::exists(dir_ / "none.png"));

@@ -22,14 +22,10 @@ namespace
 {
 
 using nlohmann::json;
+using testing::kSmallBuildingRunFlags;
 using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
-
-// Buildings this small would be taken as clutter by the derived area threshold.
-const char* const kFlags =
-    " --allow-local --lods auto --threads 1 --progress none"
-    " --set /split/min_component_area_m2=1";
 
 std::vector<std::string> files_under(const std::filesystem::path& folder)
 {
@@ -120,8 +116,9 @@ TEST(RunUnwritableOutput, FolderUnderARegularFileOrInProc)
     for (const std::filesystem::path& out :
          {dir / "file.txt/out", std::filesystem::path("/proc/citylod-out")})
     {
-        const auto result = run_command(
-            "-q run --input " + quoted(dir / "city.obj") + " --out " + quoted(out) + kFlags, dir);
+        const auto result = run_command("-q run --input " + quoted(dir / "city.obj") + " --out " +
+                                            quoted(out) + kSmallBuildingRunFlags,
+                                        dir);
         EXPECT_EQ(result.exit_code, 1) << result.err;
         EXPECT_EQ(testing::line_count(result.err), 1U) << result.err;
         EXPECT_NE(result.err.find(out.string() + ": cannot create the output folder"),
@@ -142,9 +139,9 @@ TEST(RunUnwritableOutput, ReadOnlyFileSystem)
     {
         GTEST_SKIP() << "cannot mount a tmpfs here (" << readonly.error() << ")";
     }
-    const auto result = run_command(
-        "-q run --input " + quoted(dir / "city.obj") + " --out " + quoted(dir / "ro") + kFlags,
-        dir);
+    const auto result = run_command("-q run --input " + quoted(dir / "city.obj") + " --out " +
+                                        quoted(dir / "ro") + kSmallBuildingRunFlags,
+                                    dir);
     EXPECT_EQ(result.exit_code, 1) << result.err;
     EXPECT_EQ(testing::line_count(result.err), 1U) << result.err;
     EXPECT_NE(result.err.find((dir / "ro/journal.jsonl").string() +
@@ -172,10 +169,10 @@ TEST(RunFullDisk, DiskFillingDuringARunLeavesNoPartialFile)
     {
         GTEST_SKIP() << "cannot mount a tmpfs here (" << disk.error() << ")";
     }
-    const auto result =
-        run_command("run --input " + quoted(dir / "city.obj") + " --out " +
-                        quoted(dir / "disk/out") + kFlags + " --formats obj,ply,glb",
-                    dir);
+    const auto result = run_command("run --input " + quoted(dir / "city.obj") + " --out " +
+                                        quoted(dir / "disk/out") + kSmallBuildingRunFlags +
+                                        " --formats obj,ply,glb",
+                                    dir);
     EXPECT_EQ(result.exit_code, 1) << result.err;
     EXPECT_NE(result.err.find(": cannot write: No space left on device"), std::string::npos)
         << result.err;

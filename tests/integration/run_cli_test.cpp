@@ -15,6 +15,7 @@
 #include "cli_cities.h"
 #include "cli_runner.h"
 #include "json_schema.h"
+#include "output_tree.h"
 
 namespace citylod
 {
@@ -22,42 +23,21 @@ namespace
 {
 
 using nlohmann::json;
+using testing::kQuickRunFlags;
 using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
 
-// Three synthetic houses 40 m apart in one OBJ: three connected components.
-void write_city(const std::filesystem::path& path, int houses = 3)
+// Houses 40 m apart in one OBJ, one building per connected component (three unless asked).
+void write_run_city(const std::filesystem::path& path, int houses = 3)
 {
-    const synth::Shape shapes[] = {synth::Shape::gable, synth::Shape::flat, synth::Shape::hip,
-                                   synth::Shape::l_shape};
-    testing::write_houses(path, houses, shapes, 0.1, 3);
+    testing::write_mixed_houses(path, houses, /*first_seed=*/3);
 }
 
 json read_json(const std::filesystem::path& path)
 {
     std::ifstream in(path);
     return json::parse(in);
-}
-
-std::string without_timing(json value)
-{
-    std::function<void(json&)> strip = [&strip](json& item)
-    {
-        if (item.is_object())
-        {
-            item.erase("timing");
-        }
-        if (item.is_structured())
-        {
-            for (auto& child : item)
-            {
-                strip(child);
-            }
-        }
-    };
-    strip(value);
-    return value.dump();
 }
 
 std::map<std::string, std::string> mesh_files(const std::filesystem::path& folder)
@@ -75,14 +55,12 @@ std::map<std::string, std::string> mesh_files(const std::filesystem::path& folde
     return files;
 }
 
-const char* const kFlags = " --allow-local --lods 0.3,auto --progress none";
-
 TEST(RunCli, FromFlagsAloneWritesEveryBuildingAndTheManifest)
 {
     TempDir dir;
-    write_city(dir / "city.obj");
+    write_run_city(dir / "city.obj");
     const auto result = run_command("run --input " + quoted(dir / "city.obj") + " --out " +
-                                        quoted(dir / "out") + " --threads 2" + kFlags,
+                                        quoted(dir / "out") + " --threads 2" + kQuickRunFlags,
                                     dir);
     ASSERT_EQ(result.exit_code, 0) << result.err;
     EXPECT_NE(result.err.find("manifest"), std::string::npos) << result.err;
@@ -105,9 +83,9 @@ TEST(RunCli, FromFlagsAloneWritesEveryBuildingAndTheManifest)
 TEST(RunCli, ConfigFileAndFlagsGiveTheSameRunForAnyThreadCount)
 {
     TempDir dir;
-    write_city(dir / "city.obj");
+    write_run_city(dir / "city.obj");
     ASSERT_EQ(run_command("run --input " + quoted(dir / "city.obj") + " --out " +
-                              quoted(dir / "flags") + " --threads 2" + kFlags,
+                              quoted(dir / "flags") + " --threads 2" + kQuickRunFlags,
                           dir)
                   .exit_code,
               0);
@@ -123,8 +101,8 @@ TEST(RunCli, ConfigFileAndFlagsGiveTheSameRunForAnyThreadCount)
         run_command("run " + quoted(dir / "city.json") + " --threads 1 --progress none", dir);
     ASSERT_EQ(result.exit_code, 0) << result.err;
     EXPECT_EQ(mesh_files(dir / "flags"), mesh_files(dir / "from-file"));
-    EXPECT_EQ(without_timing(read_json(dir / "flags/manifest.json")),
-              without_timing(read_json(dir / "from-file/manifest.json")));
+    EXPECT_EQ(testing::without_timing(read_json(dir / "flags/manifest.json")).dump(),
+              testing::without_timing(read_json(dir / "from-file/manifest.json")).dump());
 }
 
 TEST(RunCli, BadConfigIsOneLineNamingTheJsonPath)
@@ -149,9 +127,9 @@ TEST(RunCli, BadConfigIsOneLineNamingTheJsonPath)
 TEST(RunCli, FailedBuildingsExitNonZeroWithTheirInputsKept)
 {
     TempDir dir;
-    write_city(dir / "city.obj", 2);
+    write_run_city(dir / "city.obj", 2);
     const auto result = run_command("run --input " + quoted(dir / "city.obj") + " --out " +
-                                        quoted(dir / "out") + " --time-limit 1e-9" + kFlags,
+                                        quoted(dir / "out") + " --time-limit 1e-9" + kQuickRunFlags,
                                     dir);
     EXPECT_EQ(result.exit_code, 1) << result.err;
     EXPECT_NE(result.err.find("2 of 2 buildings failed"), std::string::npos) << result.err;
@@ -230,9 +208,9 @@ TEST(RunCli, SampleCityByFootprintsIsGeoreferencedAndMatchesTheSchema)
 TEST(RunCli, KilledRunResumesToIdenticalOutputs)
 {
     TempDir dir;
-    write_city(dir / "city.obj", 6);
+    write_run_city(dir / "city.obj", 6);
     const std::string common =
-        " --threads 1" + std::string(kFlags) + " --input " + quoted(dir / "city.obj");
+        " --threads 1" + std::string(kQuickRunFlags) + " --input " + quoted(dir / "city.obj");
     ASSERT_EQ(run_command("run --out " + quoted(dir / "clean") + common, dir).exit_code, 0);
 
     const auto out = dir / "killed";
@@ -259,8 +237,8 @@ TEST(RunCli, KilledRunResumesToIdenticalOutputs)
     const auto resumed = run_command("run --out " + quoted(out) + common, dir);
     ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
     EXPECT_EQ(mesh_files(dir / "clean"), mesh_files(out));
-    EXPECT_EQ(without_timing(read_json(dir / "clean/manifest.json")),
-              without_timing(read_json(out / "manifest.json")));
+    EXPECT_EQ(testing::without_timing(read_json(dir / "clean/manifest.json")).dump(),
+              testing::without_timing(read_json(out / "manifest.json")).dump());
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 #pragma once
-// Small city inputs the CLI tests run `citylod run` on, and shell quoting of their paths.
+// Small city inputs the CLI tests run `citylod run` on.
 
 #include <array>
 #include <cstdint>
@@ -17,12 +17,6 @@
 
 namespace citylod::testing
 {
-
-//! \p path in single quotes for a shell command line (test paths hold no quote).
-inline std::string quoted(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
 
 //! \p houses noisy synthetic houses 40 m apart in one mesh file, one building per connected
 //! component: house i has shape shapes[i % size] and seed first_seed + i.
@@ -57,6 +51,25 @@ inline void write_houses(const std::filesystem::path& path, int houses,
     }
     ASSERT_TRUE(write_mesh(city, path).ok());
 }
+
+//! \p houses houses as write_houses makes them with noise ratio 0.1, cycling gable, flat, hip and
+//! L-shape: the city of the run, resume and crash tests.
+inline void write_mixed_houses(const std::filesystem::path& path, int houses,
+                               std::uint64_t first_seed)
+{
+    const synth::Shape shapes[] = {synth::Shape::gable, synth::Shape::flat, synth::Shape::hip,
+                                   synth::Shape::l_shape};
+    write_houses(path, houses, shapes, 0.1, first_seed);
+}
+
+//! Flags of a quick `citylod run` on these cities: local coordinates, two LODs, no progress.
+inline constexpr const char* kQuickRunFlags = " --allow-local --lods 0.3,auto --progress none";
+
+//! Flags of a one-LOD, one-thread run; buildings this small would otherwise be taken as clutter by
+//! the derived area threshold.
+inline constexpr const char* kSmallBuildingRunFlags =
+    " --allow-local --lods auto --threads 1 --progress none"
+    " --set /split/min_component_area_m2=1";
 
 //! Two closed square pyramids 50 m apart in one OBJ: two buildings by connected components, small
 //! enough that a run takes well under a second.

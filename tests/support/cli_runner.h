@@ -1,5 +1,6 @@
 #pragma once
-// Runs the citylod executable in tests and captures its exit code, stdout and stderr.
+// Runs the citylod executable (and other shell commands) in tests and captures its exit code,
+// stdout and stderr.
 
 #include <cstdlib>
 #include <filesystem>
@@ -59,6 +60,26 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
 {
     std::ofstream out(path, std::ios::binary);
     out << text;
+}
+
+//! \p path in single quotes for a shell command line (test paths hold no quote).
+inline std::string quoted(const std::filesystem::path& path)
+{
+    return "'" + path.string() + "'";
+}
+
+//! Runs \p command with /bin/sh; `out` holds its stdout and stderr together, `err` stays empty.
+//! The output goes through a file, not a pipe: a command that leaves a child holding its stdout
+//! (a browser's helper processes) would keep a pipe open after the command is done.
+inline CommandResult shell(const std::string& command)
+{
+    const TempDir scratch;
+    const auto out = scratch / "shell.txt";
+    const int status = std::system((command + " >" + quoted(out) + " 2>&1").c_str());
+    CommandResult result;
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    result.out = read_text(out);
+    return result;
 }
 
 #ifdef CITYLOD_EXE

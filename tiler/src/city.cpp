@@ -306,22 +306,37 @@ Status CityImpl::index_tiles()
     const auto batch =
         static_cast<std::size_t>(std::max(1, tbb::this_task_arena::max_concurrency()));
     std::vector<std::optional<Result<TileSoup>>> decoded;
+    std::vector<TileStats> decoded_stats;
     for (std::size_t t = 0; t < tiles_.size(); ++t)
     {
         if (t % batch == 0)
         {
             const std::size_t end = std::min(tiles_.size(), t + batch);
             decoded.assign(end - t, std::nullopt);
+            decoded_stats.assign(end - t, TileStats{});
+            // Statistics and the scratch-file copy are per tile, so they run with the decoding
+            // rather than in the serial fold (where they held half a core idle). Where a tile
+            // lands in the scratch file depends on the threads; what is read back does not.
             tbb::parallel_for(t, end,
                               [&](std::size_t i)
-                              { decoded[i - t].emplace(load_tile_soup(tiles_[i].mesh_path)); });
+                              {
+                                  Result<TileSoup>& soup =
+                                      decoded[i - t].emplace(load_tile_soup(tiles_[i].mesh_path));
+                                  if (soup)
+                                  {
+                                      decoded_stats[i - t] = tile_stats(*soup);
+                                      // A tile the scratch file cannot take is read from its
+                                      // mesh file on a cache miss.
+                                      spill_->put(i, *soup);
+                                  }
+                              });
         }
         Result<TileSoup>& soup = *decoded[t % batch];
         if (!soup)
         {
             return soup.status;
         }
-        const TileStats stats = tile_stats(*soup);
+        const TileStats& stats = decoded_stats[t % batch];
         total.edge_length_sum += stats.edge_length_sum;
         total.edge_count += stats.edge_count;
         total.area_sum += stats.area_sum;
@@ -333,7 +348,10 @@ Status CityImpl::index_tiles()
             tiles_[t].bbox[k] = soup->bbox[k] + georef_.origin[k];
             tiles_[t].bbox[k + 3] = soup->bbox[k + 3] + georef_.origin[k];
         }
+        // Held for every tile until the weld: exactly sized (push_back's slack was 2.5 MB of a
+        // 16-tile city's peak).
         borders[t].vertices = soup->boundary_vertices;
+        borders[t].positions.reserve(soup->boundary_vertices.size());
         for (std::uint32_t v : soup->boundary_vertices)
         {
             borders[t].positions.push_back(soup->points[v]);
@@ -345,8 +363,6 @@ Status CityImpl::index_tiles()
                 terrain_.add(p);
             }
         }
-        // A tile the scratch file cannot take is read from its mesh file on a cache miss.
-        spill_->put(t, *soup);
         if (kept_bytes + soup->bytes() <= spec_.tile_cache_bytes)
         {
             kept_bytes += soup->bytes();
@@ -374,16 +390,32 @@ Status CityImpl::index_tiles()
     {
         terrain_.finish(spec_.ground_window_m);
     }
-    for (std::size_t t = 0; t < tiles_.size(); ++t)
+    // Deriving a tile's grid or components is per tile too: a batch of one tile per thread at a
+    // time (so at most one batch of derived data beyond the cache's), put in tile order.
+    std::vector<std::shared_ptr<TileData>> derived(batch);
+    for (std::size_t first = 0; first < tiles_.size(); first += batch)
     {
-        if (kept[t])
+        const std::size_t end = std::min(tiles_.size(), first + batch);
+        tbb::parallel_for(first, end,
+                          [&](std::size_t t)
+                          {
+                              if (kept[t])
+                              {
+                                  auto data = std::make_shared<TileData>();
+                                  data->soup = std::move(*kept[t]);
+                                  kept[t].reset();
+                                  apply_weld(t, data->soup);
+                                  derive(*data);
+                                  derived[t - first] = std::move(data);
+                              }
+                          });
+        for (std::size_t t = first; t < end; ++t)
         {
-            auto data = std::make_shared<TileData>();
-            data->soup = std::move(*kept[t]);
-            kept[t].reset();
-            apply_weld(t, data->soup);
-            derive(*data);
-            cache_->put(t, std::move(data));
+            if (derived[t - first])
+            {
+                cache_->put(t, std::move(derived[t - first]));
+                derived[t - first].reset();
+            }
         }
     }
     return check_overlaps(mean_edge);

@@ -194,9 +194,13 @@ SeamWeld weld_seams(const std::vector<TileBorder>& borders, double tolerance_m)
             weld.tile_vertices[nodes[i].tile].push_back({nodes[i].vertex, cluster});
         }
     }
+    // Kept for the city's life, one entry per border vertex of every tile: no growth slack.
+    weld.clusters.shrink_to_fit();
+    weld.positions.shrink_to_fit();
     for (auto& list : weld.tile_vertices)
     {
         std::sort(list.begin(), list.end());
+        list.shrink_to_fit();
     }
     return weld;
 }

@@ -1,6 +1,7 @@
 // citylod merge [CONFIG] [flags]: OUT/manifest.json from the shard records (tiles reassembled when
 // the config asks), the same as a local run's apart from timing. Exit 3 naming the shards when
 // some are missing (nothing written), 1 when buildings failed (manifest written, as run does).
+// With --jobs it merges per-tile and bbox job folders instead (merge_jobs.cpp).
 
 #include <spdlog/spdlog.h>
 
@@ -10,6 +11,7 @@
 #include "cli.h"
 #include "cluster.h"
 #include "commands.h"
+#include "merge_jobs.h"
 #include "run_flags.h"
 
 namespace citylod::cli
@@ -20,27 +22,21 @@ namespace
 struct MergeOptions
 {
     RunFlags flags;
+    std::vector<std::string> jobs;
 };
 
 int run_merge(MergeOptions& options)
 {
-    const auto config = options.flags.load_or_log(/*for_run=*/true);
-    if (!config)
+    int exit_code = kExitOk;
+    const auto inputs =
+        open_cluster_inputs(options.flags, {.plan = true, .city = true}, &exit_code);
+    if (!inputs)
     {
-        return kExitUsage;
+        return exit_code;
     }
-    std::string source;
-    auto plan = load_plan(*config, &source);
-    if (!plan)
-    {
-        return report_failure(plan.status);
-    }
-    auto city = open_city(*config);
-    if (!city)
-    {
-        return report_failure(city.status);
-    }
-    auto merged = scheduler::merge_shards(*config, **city, *plan, source, tool_version());
+    const scheduler::Plan& plan = inputs->plan;
+    auto merged = scheduler::merge_shards(inputs->config, *inputs->city, plan, inputs->plan_source,
+                                          tool_version());
     if (!merged)
     {
         return report_failure(merged.status);
@@ -53,7 +49,7 @@ int run_merge(MergeOptions& options)
         return kExitIncomplete;
     }
     spdlog::info("{} shards merged: {} buildings, {} ok, {} failed, {} tiles reassembled",
-                 plan->shards, merged->buildings, merged->ok, merged->failed, merged->tiles);
+                 plan.shards, merged->buildings, merged->ok, merged->failed, merged->tiles);
     spdlog::info("manifest: {}", merged->manifest.string());
     return merged->failed == 0 ? kExitOk : kExitFailure;
 }
@@ -65,10 +61,17 @@ void add_merge_command(CLI::App& app)
     auto options = std::make_shared<MergeOptions>();
     CLI::App* command = app.add_subcommand(
         "merge",
-        "Write OUT/manifest.json from the shard records of a cluster run, tiles reassembled "
-        "(same config file and/or flags as run)");
+        "Write OUT/manifest.json from the shard records of a cluster run, or from the folders of "
+        "per-tile/bbox jobs (--jobs), tiles reassembled (same config file and/or flags as run)");
     options->flags.add_to(*command);
-    set_action(*command, options, run_merge);
+    command->add_option("--jobs", options->jobs,
+                        "Folders of `citylod run --tiles`/`--bbox` jobs of this config that "
+                        "together cover the city: merged into OUT instead of a plan's shards "
+                        "(citylod merge city.json --jobs DIR... [--out DIR])");
+    set_action(
+        *command, options,
+        [](MergeOptions& given)
+        { return given.jobs.empty() ? run_merge(given) : run_job_merge(given.flags, given.jobs); });
 }
 
 }  // namespace citylod::cli

@@ -28,22 +28,18 @@ struct PlanOptions
 
 int run_plan(PlanOptions& options)
 {
-    const auto config = options.flags.load_or_log(/*for_run=*/true);
-    if (!config)
+    int exit_code = kExitOk;
+    const auto inputs = open_cluster_inputs(options.flags, {.city = true}, &exit_code);
+    if (!inputs)
     {
-        return kExitUsage;
+        return exit_code;
     }
-    auto city = open_city(*config);
-    if (!city)
-    {
-        return report_failure(city.status);
-    }
-    auto plan = scheduler::make_plan(*config, **city, tool_version(), options.shards);
+    auto plan = scheduler::make_plan(inputs->config, *inputs->city, tool_version(), options.shards);
     if (!plan)
     {
         return report_failure(plan.status);
     }
-    const auto file = scheduler::plan_file(*config);
+    const auto file = scheduler::plan_file(inputs->config);
     if (Status written = scheduler::write_plan(*plan, file); !written)
     {
         return report_failure(written);

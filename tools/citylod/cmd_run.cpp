@@ -53,7 +53,7 @@ Result<scheduler::RunSummary> run_one_shard(const config::RunConfig& config,
     }
     *exit_code = kExitFailure;
     spdlog::info("shard {} of {} ({})", *index, plan->shards, source);
-    auto city = open_city(config);
+    auto city = scheduler::open_city(config);
     if (!city)
     {
         return city.status;

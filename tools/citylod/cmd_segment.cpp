@@ -29,6 +29,7 @@ struct SegmentOptions
     std::string output;
     std::string planes;
     bool no_filter = false;
+    bool no_regularize = false;
     double angle_deg = SegmentParams{}.angle_tolerance_deg;
     ThreadOption threads;
 };
@@ -106,7 +107,8 @@ int run_segment(SegmentOptions& options)
             Errc::unknown_format,
             options.output + ": segment writes PLY (per-face region and colour), use .ply"));
     }
-    const SegmentParams params{.angle_tolerance_deg = options.angle_deg};
+    SegmentParams params{.angle_tolerance_deg = options.angle_deg,
+                         .regularize = !options.no_regularize};
     if (const Status valid = validate(params); !valid)
     {
         spdlog::error("{}", valid.detail);
@@ -128,6 +130,8 @@ int run_segment(SegmentOptions& options)
             return report_failure(filtered.status);
         }
         normals = std::move(filtered->face_normals);
+        // As simplify() does: the noise the filter removed drives plane regularization.
+        params.position_noise_m = filtered->rms_total_displacement_m;
         double seconds = 0.0;
         for (const double s : filtered->seconds_per_iteration)
         {
@@ -149,6 +153,14 @@ int run_segment(SegmentOptions& options)
         stats.small_regions_ungrouped, stats.regions_merged, stats.ungrouped_faces,
         stats.contour_edges, stats.contour_vertices_projected, stats.corner_vertices_projected,
         stats.seconds);
+    if (params.regularize)
+    {
+        spdlog::info(
+            "regularized: {} planes horizontal, {} vertical, {} to the main azimuth {:.2f} deg "
+            "(position noise {:.4g} m)",
+            stats.planes_snapped_horizontal, stats.planes_snapped_vertical,
+            stats.planes_snapped_azimuth, stats.main_azimuth_deg, stats.position_noise_m);
+    }
     spdlog::debug(
         "thresholds: angle {} deg, min area {:.4g} m2, min width {:.4g} m, fit {:.4g} m, merge {} "
         "deg / {:.4g} m, max projection {:.4g} m (mean edge {:.4g} m, bbox diagonal {:.4g} m)",
@@ -195,6 +207,9 @@ void add_segment_command(CLI::App& app)
                         "Also write the region planes as JSON (world coordinates)");
     command->add_flag("--no-filter", options->no_filter,
                       "Segment the input as is (no feature-preserving filtering first)");
+    command->add_flag("--no-regularize", options->no_regularize,
+                      "Keep the least-squares planes: no snapping to vertical, horizontal or the "
+                      "main azimuth (ablation)");
     command->add_option("--angle", options->angle_deg,
                         "Region growing angle tolerance in degrees (default 15)");
     options->threads.add_to(*command);

@@ -32,6 +32,7 @@ struct SimplifyOptions
     double max_error_m = 0.0;
     std::string lods;
     bool no_filter = false;
+    bool no_regularize = false;
     std::string metric = "hierarchical";
     int iterations = FilterParams{}.iterations;
     double theta_deg = FilterParams{}.theta_deg;
@@ -110,6 +111,7 @@ int run_simplify(SimplifyOptions& options)
     params.filter.iterations = options.iterations;
     params.filter.theta_deg = options.theta_deg;
     params.segment.angle_tolerance_deg = options.angle_deg;
+    params.segment.regularize = !options.no_regularize;
     params.collapse.target_vertices = options.vertices;
     params.collapse.target_faces = options.faces;
     params.collapse.target_ratio = options.ratio;
@@ -263,6 +265,13 @@ int run_simplify(SimplifyOptions& options)
             {"ungrouped_faces", report.segment.ungrouped_faces},
             {"metric", to_string(params.collapse.metric)},
             {"filtered", params.run_filter},
+            {"regularized",
+             {{"enabled", params.segment.regularize},
+              {"horizontal", report.segment.planes_snapped_horizontal},
+              {"vertical", report.segment.planes_snapped_vertical},
+              {"azimuth", report.segment.planes_snapped_azimuth},
+              {"main_azimuth_deg", report.segment.main_azimuth_deg},
+              {"position_noise_m", report.segment.position_noise_m}}},
             {"target_vertices", report.collapse.target_vertices},
             {"collapses", report.collapse.collapses},
             {"relaxed_collapses", report.collapse.relaxed_collapses},
@@ -316,6 +325,9 @@ void add_simplify_command(CLI::App& app)
     command->add_option("--lods", options->lods,
                         "LOD chain in one pass, e.g. 0.5,0.1,auto (ratios, counts, auto)");
     command->add_flag("--no-filter", options->no_filter, "Skip the filtering stage (ablation)");
+    command->add_flag("--no-regularize", options->no_regularize,
+                      "Keep the least-squares planes: no snapping to vertical, horizontal or the "
+                      "main azimuth (ablation)");
     command
         ->add_option("--metric", options->metric,
                      "Quadric: hierarchical (paper) or gh (Garland-Heckbert)")

@@ -26,18 +26,15 @@ struct StatusOptions
 int run_status(StatusOptions& options)
 {
     // Only the output folder is needed: status reads the plan and the records, never the inputs.
-    const auto config = options.flags.load_or_log(/*for_run=*/false);
-    if (!config)
+    int exit_code = kExitOk;
+    const auto inputs = open_cluster_inputs(options.flags, {.plan = true}, &exit_code);
+    if (!inputs)
     {
-        return kExitUsage;
+        return exit_code;
     }
-    std::string source;
-    auto plan = load_plan(*config, &source);
-    if (!plan)
-    {
-        return report_failure(plan.status);
-    }
-    const auto reports = scheduler::shard_status(*plan, config->resolve(config->output.folder));
+    const scheduler::Plan& plan = inputs->plan;
+    const auto reports =
+        scheduler::shard_status(plan, inputs->config.resolve(inputs->config.output.folder));
     std::size_t counts[4] = {0, 0, 0, 0};
     for (const scheduler::ShardReport& report : reports)
     {
@@ -53,7 +50,7 @@ int run_status(StatusOptions& options)
         }
     }
     const std::vector<int> incomplete = scheduler::incomplete_shards(reports);
-    spdlog::info("{} shards: {} done, {} failed, {} missing, {} stale", plan->shards, counts[0],
+    spdlog::info("{} shards: {} done, {} failed, {} missing, {} stale", plan.shards, counts[0],
                  counts[1], counts[2], counts[3]);
     if (incomplete.empty())
     {

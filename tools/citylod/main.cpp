@@ -8,6 +8,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "allocator.h"
 #include "cli.h"
 #include "cluster.h"
 #include "commands.h"
@@ -46,6 +47,7 @@ int main(int argc, char** argv)
     // Over a file-size limit (ulimit -f, batch schedulers) a write fails with EFBIG instead of the
     // process dying mid-write: the atomic writers then remove their temporary file and report.
     std::signal(SIGXFSZ, SIG_IGN);
+    citylod::cli::tune_allocator();
     CLI::App app{
         "citylod: turns dense, noisy city meshes into compact building models that keep their "
         "planar facades, roofs and sharp creases (Li & Nan 2021)."};

@@ -65,6 +65,9 @@ void RunFlags::add_to(CLI::App& command)
                            "Every .glb: none, quantize (KHR_mesh_quantization) or meshopt "
                            "(quantize + EXT_meshopt_compression)"),
         "/output/glb_compression", [this] { return nlohmann::json(glb_compression_); });
+    add(command.add_flag("--city-mesh", city_mesh_,
+                         "Also one merged mesh per LOD for the whole run (city/lodK.obj, .ply)"),
+        "/output/city_mesh", [] { return nlohmann::json(true); });
     add(command.add_option("--memory-budget", memory_budget_mb_,
                            "Memory budget of the buildings in flight, MB (0 = half the RAM)"),
         "/memory_budget_mb", [this] { return nlohmann::json(memory_budget_mb_); });
@@ -83,6 +86,9 @@ void RunFlags::add_to(CLI::App& command)
         "/simplify/collapse/metric", [this] { return nlohmann::json(metric_); });
     add(command.add_flag("--no-filter", no_filter_, "Skip the filtering stage (ablation)"),
         "/simplify/run_filter", [] { return nlohmann::json(false); });
+    add(command.add_flag("--no-regularize", no_regularize_,
+                         "Keep the least-squares planes: no plane regularization (ablation)"),
+        "/simplify/segment/regularize", [] { return nlohmann::json(false); });
     add(command.add_option("--tiles", tiles_, "Only the buildings these tiles own: A,B,...")
             ->delimiter(','),
         "/select/tiles", [this] { return nlohmann::json(tiles_); });

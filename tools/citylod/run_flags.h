@@ -42,12 +42,14 @@ private:
     std::string lods_;
     std::vector<std::string> formats_;
     std::string glb_compression_;
+    bool city_mesh_ = false;
     double memory_budget_mb_ = 0.0;
     double time_limit_s_ = 0.0;
     double memory_limit_mb_ = 0.0;
     bool no_fallback_gh_ = false;
     std::string metric_;
     bool no_filter_ = false;
+    bool no_regularize_ = false;
     std::vector<std::string> tiles_;
     std::vector<double> bbox_;
     std::vector<std::string> set_;

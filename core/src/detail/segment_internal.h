@@ -2,6 +2,7 @@
 // The pieces of segment() (segment.cpp), each in its own file:
 //   segment_grow.cpp     face topology arrays and region growing (Algorithm 1, steps 1-10)
 //   segment_refine.cpp   region graph, small-region reassignment (eq. 6), coplanar merging
+//   segment_regularize.cpp  snapping noisy planes to vertical, horizontal and main azimuths
 //   segment_contour.cpp  contour edges, intersection lines and vertex projection
 
 #include <array>
@@ -67,6 +68,29 @@ struct RefineCounts
                                           std::vector<std::int32_t>& region,
                                           std::int32_t region_count, const Vec3d& reference,
                                           const RefineThresholds& thresholds, RefineCounts& counts);
+
+struct RegularizeSettings
+{
+    double sigmas = 3.0;
+    double max_deg = 10.0;
+    double position_noise_m = 0.0;  // 0 = each region's own residual
+};
+
+struct RegularizeCounts
+{
+    std::size_t horizontal = 0;
+    std::size_t vertical = 0;
+    std::size_t azimuth = 0;
+    double main_azimuth_deg = 0.0;
+};
+
+// Snaps the planes of \p regions (final ids of \p region, least-squares planes fitted to the
+// current points) to horizontal, vertical and the main azimuth where the data cannot tell them
+// apart, sets their snapped_* flags and re-fits offset and RMS for the new normal. Serial.
+[[nodiscard]] RegularizeCounts regularize_planes(const Mesh& mesh, const FaceTopology& faces,
+                                                 std::span<const std::int32_t> region,
+                                                 const RegularizeSettings& settings,
+                                                 std::span<Region> regions);
 
 // Finds the contour edges of \p structure (face_region and regions must be final) and fills
 // contour_edges and contour_lines.

@@ -158,11 +158,15 @@ inline Match match_regions(const synth::SyntheticBuilding& b, const Structure& s
             std::max(m.max_offset_error_m, std::abs(found.signed_distance(patch.centroid)));
         if (std::getenv("SEG_VERBOSE") != nullptr)
         {
+            const Region& region = s.regions[r];
             std::printf(
                 "  patch %zu (plane %d, %.2f m2) <-> region %zu (%.2f m2, %zu faces): %.3f deg, "
-                "%.4f m\n",
-                p, patch.plane, patch.area_m2, r, s.regions[r].area_m2, s.regions[r].faces,
-                angle_deg(found.normal, truth_plane.normal), found.signed_distance(patch.centroid));
+                "%.4f m%s%s%s\n",
+                p, patch.plane, patch.area_m2, r, region.area_m2, region.faces,
+                angle_deg(found.normal, truth_plane.normal), found.signed_distance(patch.centroid),
+                region.snapped_horizontal ? " horizontal" : "",
+                region.snapped_vertical ? " vertical" : "",
+                region.snapped_azimuth ? " azimuth" : "");
         }
     }
     return m;

@@ -37,6 +37,7 @@ Segmented run(Shape shape, double noise, double edge_m, bool filtered,
         {.shape = shape, .edge_length_m = edge_m, .noise_ratio = noise, .seed = seed});
     out.mesh = out.building.noisy;
     std::vector<Vec3d> normals;
+    SegmentParams used = params;
     if (filtered)
     {
         auto report = filter(out.mesh);
@@ -44,9 +45,14 @@ Segmented run(Shape shape, double noise, double edge_m, bool filtered,
         if (report.ok())
         {
             normals = report->face_normals;
+            // As simplify() does: the noise the filter removed drives plane regularization.
+            if (used.position_noise_m == 0.0)
+            {
+                used.position_noise_m = report->rms_total_displacement_m;
+            }
         }
     }
-    auto result = segment(out.mesh, normals, params);
+    auto result = segment(out.mesh, normals, used);
     EXPECT_TRUE(result.ok()) << result.status.detail;
     if (result.ok())
     {
@@ -120,6 +126,10 @@ class SegmentPlanar : public ::testing::TestWithParam<PlanarCase>
 {
 };
 
+// Planes of less than this are "small" below: the dormers' cheeks and fronts, the chimney (1.4-6
+// m2, 30-150 faces).
+constexpr double kSmallPlaneM2 = 10.0;
+
 TEST_P(SegmentPlanar, FindsEveryTruePlaneOnce)
 {
     const PlanarCase c = GetParam();
@@ -127,17 +137,13 @@ TEST_P(SegmentPlanar, FindsEveryTruePlaneOnce)
     const Structure& st = s.structure;
     ASSERT_EQ(st.face_region.size(), s.mesh.n_faces());
     const double e = s.building.mean_edge_length_m;
-    // Small planes (the dormers' cheeks and fronts, the chimney: 1.4-6 m2, 30-150 faces) are held
-    // to a looser normal bound under noise. Their error is set by the noise, not the labels: the
-    // regions hold the right faces (coverage below), and a plane fitted to the same faces' raw
-    // noisy positions is off by as much (2-4 deg at 20 %, 48 faces).
-    const double small_plane_m2 = 10.0;
-    const double small_bound_deg = c.noise == 0.0 ? 1.0 : (c.noise <= 0.1 ? 2.5 : 8.0);
-    const testing::Match m = testing::match_regions(s.building, st, small_plane_m2);
+    // Issue #4's bound for every plane, small ones included: plane regularization (on by default)
+    // gives the small planes their vertical, horizontal and main directions.
+    const testing::Match m = testing::match_regions(s.building, st, kSmallPlaneM2);
     EXPECT_EQ(m.regions, m.patches) << "planes found vs truth";
     EXPECT_EQ(m.matched, m.patches) << "one-to-one matches";
     EXPECT_LT(m.max_normal_error_deg, 1.0) << "planes of 10 m2 and more";
-    EXPECT_LT(m.max_small_normal_error_deg, small_bound_deg);
+    EXPECT_LT(m.max_small_normal_error_deg, 1.0) << "planes under 10 m2";
     EXPECT_LT(m.max_offset_error_m, 0.5 * e);
     // Labels: every matched region holds nearly all of its patch.
     EXPECT_GT(m.min_patch_coverage, 0.9);
@@ -160,6 +166,26 @@ INSTANTIATE_TEST_SUITE_P(
         return std::string(synth::to_string(param_info.param.shape)) + "_noise" +
                std::to_string(static_cast<int>(std::lround(param_info.param.noise * 100.0)));
     });
+
+// The data limit without regularization: a small plane's normal is only as good as its noisy
+// vertices allow. The labels are right (coverage), and a least-squares plane through ~30 vertices
+// with 0.1 m noise over 1.5 m has a standard error of about 2.4 deg, so the small planes are held
+// to a looser bound that grows with the noise.
+TEST_P(SegmentPlanar, SmallPlanesAreNoiseLimitedWithoutRegularization)
+{
+    const PlanarCase c = GetParam();
+    const Segmented s = run(c.shape, c.noise, 0.5, /*filtered=*/true, {.regularize = false});
+    const Structure& st = s.structure;
+    const double small_bound_deg = c.noise == 0.0 ? 1.0 : (c.noise <= 0.1 ? 2.5 : 8.0);
+    const testing::Match m = testing::match_regions(s.building, st, kSmallPlaneM2);
+    EXPECT_EQ(m.matched, m.patches) << "one-to-one matches";
+    EXPECT_LT(m.max_normal_error_deg, 1.0) << "planes of 10 m2 and more";
+    EXPECT_LT(m.max_small_normal_error_deg, small_bound_deg);
+    EXPECT_GT(m.min_patch_coverage, 0.9);
+    EXPECT_EQ(st.stats.planes_snapped_horizontal + st.stats.planes_snapped_vertical +
+                  st.stats.planes_snapped_azimuth,
+              0U);
+}
 
 TEST(SegmentPlanar, FaceIndexSeedOrderFindsThePlanesToo)
 {

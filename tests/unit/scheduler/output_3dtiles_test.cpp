@@ -148,10 +148,10 @@ TEST_F(Tiles3dOutput, TilesetIsSchemaValidWithCoarseToFineChainsAndMeasuredError
         GTEST_SKIP() << "no python3 with jsonschema (Debian: python3-jsonschema, installed by "
                         "scripts/bootstrap.sh): schema validation not run";
     }
-    const testing::CommandResult result = testing::run_command(
-        python + " " + testing::quote(testing::schema_dir() / "validate_tileset.py") +
-        " --strict " + testing::quote(dir / "tileset.json"));
-    EXPECT_EQ(result.exit_code, 0) << result.output;
+    const testing::CommandResult result = testing::shell(
+        python + " " + testing::quoted(testing::schema_dir() / "validate_tileset.py") +
+        " --strict " + testing::quoted(dir / "tileset.json"));
+    EXPECT_EQ(result.exit_code, 0) << result.out;
     testing::cleanup(dir);
 }
 
@@ -301,7 +301,7 @@ TEST(Glb, LocalFrameIsYUpWithEveryTriangle)
 TEST(Tiles3dIntegration, GltfValidatorAcceptsEveryGlb)
 {
     const std::string validator = testing::gltf_validator_dir();
-    if (testing::run_command("node --version").exit_code != 0 || validator.empty())
+    if (testing::shell("node --version").exit_code != 0 || validator.empty())
     {
         GTEST_SKIP() << "node or the gltf-validator npm package is missing: run "
                         "scripts/install-gltf-validator.sh (called by scripts/bootstrap.sh)";
@@ -329,16 +329,16 @@ TEST(Tiles3dIntegration, GltfValidatorAcceptsEveryGlb)
     {
         if (entry.path().extension() == ".glb")
         {
-            files += " " + testing::quote(entry.path());
+            files += " " + testing::quoted(entry.path());
             ++count;
         }
     }
     EXPECT_EQ(count, 9u);
     const testing::CommandResult result =
-        testing::run_command("GLTF_VALIDATOR_DIR=" + testing::quote(validator) + " node " +
-                             testing::quote(testing::schema_dir() / "validate_gltf.cjs") +
-                             " --warnings-as-errors" + files);
-    EXPECT_EQ(result.exit_code, 0) << result.output;
+        testing::shell("GLTF_VALIDATOR_DIR=" + testing::quoted(validator) + " node " +
+                       testing::quoted(testing::schema_dir() / "validate_gltf.cjs") +
+                       " --warnings-as-errors" + files);
+    EXPECT_EQ(result.exit_code, 0) << result.out;
     testing::cleanup(dir);
 }
 

@@ -258,10 +258,10 @@ TEST_F(CityJsonOutput, FileIsSchemaValidPlanarClosedAndWithoutDuplicateVertices)
     }
     const auto schemas = testing::schema_dir();
     const testing::CommandResult result =
-        testing::run_command(python + " " + testing::quote(schemas / "validate_json.py") + " " +
-                             testing::quote(schemas / "cityjson-2.0" / "cityjson.schema.json") +
-                             " " + testing::quote(path));
-    EXPECT_EQ(result.exit_code, 0) << result.output;
+        testing::shell(python + " " + testing::quoted(schemas / "validate_json.py") + " " +
+                       testing::quoted(schemas / "cityjson-2.0" / "cityjson.schema.json") + " " +
+                       testing::quoted(path));
+    EXPECT_EQ(result.exit_code, 0) << result.out;
     testing::cleanup(dir);
 }
 
@@ -304,20 +304,20 @@ TEST_F(CityJsonOutput, SeqLinesAreSchemaValidHeaderAndFeatures)
         GTEST_SKIP() << "no python3 with jsonschema: schema validation not run";
     }
     const auto schemas = testing::schema_dir();
-    const std::string validate = python + " " + testing::quote(schemas / "validate_json.py") + " ";
-    testing::CommandResult result = testing::run_command(
-        validate + testing::quote(schemas / "cityjson-2.0" / "cityjson.schema.json") + " " +
-        testing::quote(dir / "header.json"));
-    EXPECT_EQ(result.exit_code, 0) << result.output;
+    const std::string validate = python + " " + testing::quoted(schemas / "validate_json.py") + " ";
+    testing::CommandResult result = testing::shell(
+        validate + testing::quoted(schemas / "cityjson-2.0" / "cityjson.schema.json") + " " +
+        testing::quoted(dir / "header.json"));
+    EXPECT_EQ(result.exit_code, 0) << result.out;
     std::string files;
     for (const auto& feature : features)
     {
-        files += " " + testing::quote(feature);
+        files += " " + testing::quoted(feature);
     }
-    result = testing::run_command(
-        validate + testing::quote(schemas / "cityjson-2.0" / "cityjsonfeature.schema.json") +
+    result = testing::shell(
+        validate + testing::quoted(schemas / "cityjson-2.0" / "cityjsonfeature.schema.json") +
         files);
-    EXPECT_EQ(result.exit_code, 0) << result.output;
+    EXPECT_EQ(result.exit_code, 0) << result.out;
     testing::cleanup(dir);
 }
 

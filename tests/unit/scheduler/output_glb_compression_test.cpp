@@ -3,12 +3,12 @@
 // (integration) every compressed view decoded by the reference decoder (npm meshoptimizer) back to
 // the exact bytes of the quantised file, with the Khronos glTF Validator accepting the files.
 #include <cmath>
-#include <cstring>
 
 #include <gtest/gtest.h>
 
 #include "citylod/scheduler/output_3dtiles.h"
 
+#include "npm_package.h"
 #include "output_test_support.h"
 
 namespace citylod::scheduler
@@ -18,19 +18,6 @@ namespace
 
 using nlohmann::json;
 using testing::SimplifiedBuilding;
-
-// The JSON chunk of a GLB (read_glb decodes positions, which a meshopt file does not hold).
-json glb_json(const std::filesystem::path& path)
-{
-    const std::string bytes = testing::read_text(path);
-    if (bytes.size() < 28 || bytes.compare(0, 4, "glTF") != 0)
-    {
-        return json();
-    }
-    std::uint32_t length = 0;
-    std::memcpy(&length, bytes.data() + 12, 4);
-    return json::parse(bytes.substr(20, length), nullptr, false);
-}
 
 GlbOptions compression(bool quantize, bool meshopt)
 {
@@ -91,8 +78,9 @@ TEST(GlbCompression, MeshoptViewsPointAtARequiredPlaceholderAndShrinkTheFile)
         write_glb(mesh, house.regions.front(), dir / "q.glb", compression(true, false)).ok());
     ASSERT_TRUE(
         write_glb(mesh, house.regions.front(), dir / "m.glb", compression(true, true)).ok());
-    const json quantised = glb_json(dir / "q.glb");
-    const json packed = glb_json(dir / "m.glb");
+    // The JSON alone: read_glb decodes positions, which a meshopt file does not hold.
+    const json quantised = testing::read_glb_chunks(dir / "q.glb").json;
+    const json packed = testing::read_glb_chunks(dir / "m.glb").json;
     ASSERT_FALSE(packed.is_discarded() || packed.is_null());
     for (const char* list : {"extensionsUsed", "extensionsRequired"})
     {
@@ -130,43 +118,16 @@ TEST(GlbCompression, MeshoptViewsPointAtARequiredPlaceholderAndShrinkTheFile)
     testing::cleanup(dir);
 }
 
-// A folder holding node_modules/<package>, installed by the project's script when missing.
-std::filesystem::path npm_package(const char* package, const char* env, const char* script)
-{
-    std::filesystem::path dir;
-    if (const char* given = std::getenv(env))
-    {
-        dir = given;
-    }
-    else
-    {
-        const char* cache = std::getenv("XDG_CACHE_HOME");
-        const char* home = std::getenv("HOME");
-        dir =
-            (cache != nullptr ? std::filesystem::path(cache)
-                              : std::filesystem::path(home != nullptr ? home : "/tmp") / ".cache") /
-            "citylod" / package;
-    }
-    const auto manifest = dir / "node_modules" / package / "package.json";
-    if (!std::filesystem::exists(manifest))
-    {
-        const auto scripts = std::filesystem::path(CITYLOD_TEST_DATA_DIR) / ".." / ".." / "scripts";
-        (void)testing::run_command(env + std::string("=") + testing::quote(dir) + " " +
-                                   testing::quote(scripts / script));
-    }
-    return std::filesystem::exists(manifest) ? dir : std::filesystem::path();
-}
-
 // Labelled integration (integration_labels.cmake): runs node and two npm packages.
 TEST(GlbCompressionIntegration, ReferenceDecoderRestoresTheQuantisedBytesAndValidatorAccepts)
 {
-    ASSERT_EQ(testing::run_command("node --version").exit_code, 0) << "node is missing";
-    const auto decoder =
-        npm_package("meshoptimizer", "MESHOPT_DECODER_DIR", "install-meshopt-decoder.sh");
+    ASSERT_EQ(testing::shell("node --version").exit_code, 0) << "node is missing";
+    const auto decoder = testing::npm_package_dir("meshoptimizer", "MESHOPT_DECODER_DIR",
+                                                  "install-meshopt-decoder.sh");
     ASSERT_FALSE(decoder.empty()) << "the npm package meshoptimizer could not be installed "
                                      "(scripts/install-meshopt-decoder.sh needs npm)";
-    const auto validator =
-        npm_package("gltf-validator", "GLTF_VALIDATOR_DIR", "install-gltf-validator.sh");
+    const auto validator = testing::npm_package_dir("gltf-validator", "GLTF_VALIDATOR_DIR",
+                                                    "install-gltf-validator.sh");
     ASSERT_FALSE(validator.empty()) << "the npm package gltf-validator could not be installed "
                                        "(scripts/install-gltf-validator.sh needs npm)";
 
@@ -203,24 +164,24 @@ TEST(GlbCompressionIntegration, ReferenceDecoderRestoresTheQuantisedBytesAndVali
     {
         if (entry.path().extension() == ".glb")
         {
-            pairs += " " + testing::quote(entry.path()) + " " +
-                     testing::quote(dir / "q" / entry.path().filename());
-            packed += " " + testing::quote(entry.path());
+            pairs += " " + testing::quoted(entry.path()) + " " +
+                     testing::quoted(dir / "q" / entry.path().filename());
+            packed += " " + testing::quoted(entry.path());
             ++count;
         }
     }
     EXPECT_EQ(count, 4u + sources[0].meshes.size());
     const testing::CommandResult decoded =
-        testing::run_command("MESHOPT_DECODER_DIR=" + testing::quote(decoder) + " node " +
-                             testing::quote(std::filesystem::path(CITYLOD_TEST_DATA_DIR) / "gltf" /
-                                            "check_meshopt.cjs") +
-                             pairs);
-    EXPECT_EQ(decoded.exit_code, 0) << decoded.output;
+        testing::shell("MESHOPT_DECODER_DIR=" + testing::quoted(decoder) + " node " +
+                       testing::quoted(std::filesystem::path(CITYLOD_TEST_DATA_DIR) / "gltf" /
+                                       "check_meshopt.cjs") +
+                       pairs);
+    EXPECT_EQ(decoded.exit_code, 0) << decoded.out;
     const testing::CommandResult validated =
-        testing::run_command("GLTF_VALIDATOR_DIR=" + testing::quote(validator) + " node " +
-                             testing::quote(testing::schema_dir() / "validate_gltf.cjs") +
-                             " --warnings-as-errors" + packed);
-    EXPECT_EQ(validated.exit_code, 0) << validated.output;
+        testing::shell("GLTF_VALIDATOR_DIR=" + testing::quoted(validator) + " node " +
+                       testing::quoted(testing::schema_dir() / "validate_gltf.cjs") +
+                       " --warnings-as-errors" + packed);
+    EXPECT_EQ(validated.exit_code, 0) << validated.out;
     testing::cleanup(dir);
 }
 

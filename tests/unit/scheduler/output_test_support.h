@@ -15,6 +15,7 @@
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -26,7 +27,9 @@
 #include "citylod/synth/building.h"
 #include "citylod/tiler/city.h"
 
-namespace citylod::scheduler::testing
+#include "cli_runner.h"
+
+namespace citylod::testing
 {
 
 // One simplified synthetic building: the LOD meshes and region ids the outputs point into.
@@ -37,16 +40,16 @@ struct SimplifiedBuilding
     Mesh input;
     std::vector<Mesh> meshes;                        // finest first
     std::vector<std::vector<std::int32_t>> regions;  // parallel to meshes
-    std::vector<LodError> errors;
+    std::vector<scheduler::LodError> errors;
 
-    [[nodiscard]] BuildingOutput output() const
+    [[nodiscard]] scheduler::BuildingOutput output() const
     {
-        BuildingOutput out;
+        scheduler::BuildingOutput out;
         out.id = id;
         out.attributes = attributes;
         for (std::size_t k = 0; k < meshes.size(); ++k)
         {
-            LodOutput lod;
+            scheduler::LodOutput lod;
             lod.mesh = &meshes[k];
             lod.face_region = regions[k];
             lod.error = errors[k];
@@ -87,10 +90,10 @@ inline SimplifiedBuilding make_simplified(const std::string& id, synth::Shape sh
     {
         Result<SurfaceError> error = measure_surface_error(building.input, snapshot.mesh, params);
         EXPECT_TRUE(error.ok()) << error.status.detail;
-        building.errors.push_back(error.ok()
-                                      ? LodError{error->reference_to_result.mean,
-                                                 error->reference_to_result.rms, error->hausdorff}
-                                      : LodError{});
+        building.errors.push_back(error.ok() ? scheduler::LodError{error->reference_to_result.mean,
+                                                                   error->reference_to_result.rms,
+                                                                   error->hausdorff}
+                                             : scheduler::LodError{});
         building.meshes.push_back(std::move(snapshot.mesh));
         building.regions.push_back(std::move(snapshot.face_region));
     }
@@ -124,44 +127,6 @@ inline void cleanup(const std::filesystem::path& dir)
     }
 }
 
-inline std::string read_text(const std::filesystem::path& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-struct CommandResult
-{
-    int exit_code = -1;
-    std::string output;
-};
-
-inline CommandResult run_command(const std::string& command)
-{
-    CommandResult result;
-    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-    if (pipe == nullptr)
-    {
-        return result;
-    }
-    std::array<char, 4096> buffer{};
-    std::size_t n = 0;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    {
-        result.output.append(buffer.data(), n);
-    }
-    const int status = ::pclose(pipe);
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return result;
-}
-
-inline std::string quote(const std::filesystem::path& path)
-{
-    return "'" + path.string() + "'";
-}
-
 inline std::filesystem::path schema_dir()
 {
     return std::filesystem::path(CITYLOD_TEST_DATA_DIR) / "schemas";
@@ -173,7 +138,7 @@ inline std::string python_with_jsonschema()
     for (const char* candidate : {"python3", "/usr/bin/python3"})
     {
         const CommandResult probe =
-            run_command(std::string(candidate) + " -c 'import jsonschema' >/dev/null");
+            shell(std::string(candidate) + " -c 'import jsonschema' >/dev/null");
         if (probe.exit_code == 0)
         {
             return candidate;
@@ -218,10 +183,20 @@ struct GlbContents
     std::string error;
 };
 
-inline GlbContents read_glb(const std::filesystem::path& path)
+// A GLB's two chunks, unchecked beyond the container: the JSON parsed, the BIN chunk located.
+struct GlbChunks
 {
-    GlbContents glb;
-    const std::string bytes = read_text(path);
+    std::string bytes;  // the whole file
+    nlohmann::json json;
+    std::size_t bin = 0;  // where the BIN chunk's data starts in bytes
+    std::string error;
+};
+
+inline GlbChunks read_glb_chunks(const std::filesystem::path& path)
+{
+    GlbChunks glb;
+    glb.bytes = read_text(path);
+    const std::string& bytes = glb.bytes;
     const auto u32 = [&](std::size_t offset)
     {
         std::uint32_t v = 0;
@@ -241,12 +216,26 @@ inline GlbContents read_glb(const std::filesystem::path& path)
         return glb;
     }
     glb.json = nlohmann::json::parse(bytes.substr(20, json_length), nullptr, false);
-    const std::size_t bin = 20 + json_length + 8;
+    glb.bin = 20 + json_length + 8;
     if (glb.json.is_discarded() || u32(20 + json_length + 4) != 0x004E4942u)
     {
         glb.error = "bad JSON or no BIN chunk";
+    }
+    return glb;
+}
+
+inline GlbContents read_glb(const std::filesystem::path& path)
+{
+    GlbChunks chunks = read_glb_chunks(path);
+    GlbContents glb;
+    glb.json = std::move(chunks.json);
+    glb.error = std::move(chunks.error);
+    if (!glb.error.empty())
+    {
         return glb;
     }
+    const std::string& bytes = chunks.bytes;
+    const std::size_t bin = chunks.bin;
     const auto& primitive = glb.json["meshes"][0]["primitives"][0];
     const auto& accessor = glb.json["accessors"][primitive["attributes"]["POSITION"].get<int>()];
     const auto& view = glb.json["bufferViews"][accessor["bufferView"].get<int>()];
@@ -297,4 +286,4 @@ inline GlbContents read_glb(const std::filesystem::path& path)
     return glb;
 }
 
-}  // namespace citylod::scheduler::testing
+}  // namespace citylod::testing

@@ -137,7 +137,7 @@ config::RunConfig plan_config(const std::filesystem::path& out)
     return config;
 }
 
-std::vector<testing::TestBuilding> three_buildings()
+std::vector<testing::TestBuilding> planned_buildings()
 {
     return {{"a", "T0", synth::Shape::gable},
             {"b", "T0", synth::Shape::flat},
@@ -147,7 +147,7 @@ std::vector<testing::TestBuilding> three_buildings()
 TEST(Plan, CoversEveryBuildingOnceWithItsCost)
 {
     TempDir dir;
-    const TestCity city(dir.path(), three_buildings());
+    const TestCity city(dir.path(), planned_buildings());
     const auto plan = make_plan(plan_config(dir / "out"), city, "test", 2);
     ASSERT_TRUE(plan.ok()) << plan.status.detail;
     EXPECT_EQ(plan->shards, 2);
@@ -169,7 +169,7 @@ TEST(Plan, CoversEveryBuildingOnceWithItsCost)
 TEST(Plan, ShardCountComesFromTheArgumentThenTheConfigThenTheCity)
 {
     TempDir dir;
-    const TestCity city(dir.path(), three_buildings());
+    const TestCity city(dir.path(), planned_buildings());
     auto config = plan_config(dir / "out");
     EXPECT_EQ(make_plan(config, city, "test")->shards, 1);  // a tiny city: one shard
     config.shards = 3;
@@ -181,7 +181,7 @@ TEST(Plan, ShardCountComesFromTheArgumentThenTheConfigThenTheCity)
 TEST(Plan, HashFollowsParametersInputsAndSelectionOnly)
 {
     TempDir dir;
-    const TestCity city(dir.path(), three_buildings());
+    const TestCity city(dir.path(), planned_buildings());
     const auto base = make_plan(plan_config(dir / "out"), city, "test", 2);
     ASSERT_TRUE(base.ok());
 
@@ -201,7 +201,7 @@ TEST(Plan, HashFollowsParametersInputsAndSelectionOnly)
     EXPECT_NE(make_plan(selected, city, "test", 2)->hash, base->hash);
 
     TempDir other_dir;
-    auto changed = three_buildings();
+    auto changed = planned_buildings();
     changed[1].shape = synth::Shape::hip;  // same ids, other bytes in tile T0
     const TestCity other_city(other_dir.path(), changed);
     EXPECT_NE(make_plan(plan_config(dir / "out"), other_city, "test", 2)->hash, base->hash);
@@ -210,7 +210,7 @@ TEST(Plan, HashFollowsParametersInputsAndSelectionOnly)
 TEST(Plan, DocumentRoundTripsAndIsWrittenAtomically)
 {
     TempDir dir;
-    const TestCity city(dir.path(), three_buildings());
+    const TestCity city(dir.path(), planned_buildings());
     const auto plan = make_plan(plan_config(dir / "out"), city, "test", 2);
     ASSERT_TRUE(plan.ok());
     const auto file = plan_file(plan_config(dir / "out"));
@@ -232,7 +232,7 @@ TEST(Plan, DocumentRoundTripsAndIsWrittenAtomically)
 TEST(Plan, MalformedDocumentsAreRefusedNamingTheJsonPath)
 {
     TempDir dir;
-    const TestCity city(dir.path(), three_buildings());
+    const TestCity city(dir.path(), planned_buildings());
     const auto plan = make_plan(plan_config(dir / "out"), city, "test", 2);
     ASSERT_TRUE(plan.ok());
     const auto good = nlohmann::json::parse(plan_to_json(*plan));

@@ -1,7 +1,10 @@
 // The `components` split over tiled exports: buildings cut by tile borders come out whole (one
 // connected piece, no face duplicated or lost), whatever the tiling.
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -271,6 +274,87 @@ TEST(CityComponents, PerTileJobsListEachBuildingExactlyOnce)
     Result<std::shared_ptr<const City>> refused = City::open(bad);
     ASSERT_FALSE(refused);
     EXPECT_NE(refused.status.detail.find("Tile_+999_+999"), std::string::npos);
+}
+
+// Clutter is decided on the whole welded component, against min_component_area_m2: under it a
+// component is no building (dropped, or kept in the tile remainders with keep_small_components),
+// at or above it a building of its own, also when each of its tile pieces alone is under it.
+TEST(CityComponents, ComponentsUnderTheAreaThresholdAreClutter)
+{
+    TriList house;
+    testing::add_gable_building(house, 3, 3, 9, 9, 5, 2, 0.5);
+    TriList small;  // 1 x 1 x 1 m inside tile (0, 0)
+    testing::add_prism_building(small, testing::rectangle(12, 12, 13, 13), 0.0, 1.0, 0.5);
+    TriList split;  // 2 x 1 x 1 m across x = 20: two halves of half its area
+    testing::add_prism_building(split, testing::rectangle(19, 14, 21, 15), 0.0, 1.0, 0.5);
+    TriList shed;  // 2 x 2 x 2 m inside tile (1, 0)
+    testing::add_prism_building(shed, testing::rectangle(30, 4, 32, 6), 0.0, 2.0, 0.5);
+    TriList city;
+    for (const TriList* part : {&house, &small, &split, &shed})
+    {
+        city.insert(city.end(), part->begin(), part->end());
+    }
+    testing::ScratchDir dir;
+    ASSERT_GE(testing::write_tiles(city, dir.path(), {}).size(), 2U);
+    testing::write_metadata(dir.path(), "EPSG:7415", &testing::kDelftOrigin);
+    const double house_area = testing::soup_area(house);
+    const double small_area = testing::soup_area(small);
+    const double split_area = testing::soup_area(split);
+    const double shed_area = testing::soup_area(shed);
+    ASSERT_LT(small_area, split_area);
+    ASSERT_LT(split_area, shed_area);
+    ASSERT_LT(shed_area, house_area);
+
+    struct Case
+    {
+        double threshold;
+        std::vector<double> buildings;  // areas, ascending
+        double clutter;
+        std::size_t clutter_count;
+    };
+    const double between_small_and_split = 0.5 * (small_area + split_area);
+    ASSERT_LT(0.5 * split_area, between_small_and_split);  // each half alone would be clutter
+    const std::vector<Case> cases{
+        {between_small_and_split, {split_area, shed_area, house_area}, small_area, 1},
+        {0.5 * (split_area + shed_area), {shed_area, house_area}, small_area + split_area, 2},
+    };
+    for (const Case& c : cases)
+    {
+        for (const bool keep : {false, true})
+        {
+            CityInputSpec spec = spec_for(dir.path());
+            spec.min_component_area_m2 = c.threshold;
+            spec.keep_small_components = keep;
+            const Opened opened = open_and_load(spec);
+            ASSERT_TRUE(opened.city);
+            std::vector<double> areas;
+            for (const BuildingMesh& mesh : opened.meshes)
+            {
+                areas.push_back(testing::measure(mesh.mesh).area);
+            }
+            std::sort(areas.begin(), areas.end());
+            ASSERT_EQ(areas.size(), c.buildings.size()) << "threshold " << c.threshold;
+            for (std::size_t i = 0; i < areas.size(); ++i)
+            {
+                EXPECT_NEAR(areas[i], c.buildings[i], 1e-9 * c.buildings[i]);
+            }
+            double remainder_area = 0.0;
+            for (std::size_t t = 0; t < opened.city->tiles().size(); ++t)
+            {
+                Result<BuildingMesh> remainder = opened.city->load_remainder(t);
+                ASSERT_TRUE(remainder) << remainder.status.detail;
+                remainder_area += testing::measure(remainder->mesh).area;
+            }
+            // No ground in this city: the remainders hold the clutter or nothing.
+            EXPECT_NEAR(remainder_area, keep ? c.clutter : 0.0, 1e-9 * c.clutter)
+                << "threshold " << c.threshold << " keep " << keep;
+            const std::string count = std::to_string(c.clutter_count) + " components smaller than";
+            EXPECT_TRUE(std::any_of(opened.city->warnings().begin(), opened.city->warnings().end(),
+                                    [&](const std::string& w)
+                                    { return w.find(count) != std::string::npos; }))
+                << count;
+        }
+    }
 }
 
 }  // namespace

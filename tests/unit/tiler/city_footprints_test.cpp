@@ -203,6 +203,63 @@ const FootprintFeature& feature(const Scene& scene, const std::string& id)
     throw std::runtime_error("no footprint " + id);
 }
 
+// Writes \p features (export coordinates, placed at kDelftOrigin) with OGR's \p driver in
+// \p srs, fields "id" and "name". \return empty, or what failed.
+std::string write_ogr(const fs::path& file, const char* driver_name,
+                      const std::vector<FootprintFeature>& features, OGRSpatialReference& srs)
+{
+    GDALAllRegister();
+    GDALDriver* driver = GetGDALDriverManager()->GetDriverByName(driver_name);
+    if (driver == nullptr)
+    {
+        return std::string("no OGR driver ") + driver_name;
+    }
+    GDALDataset* dataset = driver->Create(file.string().c_str(), 0, 0, 0, GDT_Unknown, nullptr);
+    if (dataset == nullptr)
+    {
+        return "cannot create " + file.string();
+    }
+    std::string problem;
+    OGRLayer* layer = dataset->CreateLayer("footprints", &srs, wkbPolygon, nullptr);
+    OGRFieldDefn id("id", OFTString);
+    OGRFieldDefn name("name", OFTString);
+    if (layer == nullptr || layer->CreateField(&id) != OGRERR_NONE ||
+        layer->CreateField(&name) != OGRERR_NONE)
+    {
+        problem = "cannot create the layer of " + file.string();
+    }
+    for (std::size_t k = 0; problem.empty() && k < features.size(); ++k)
+    {
+        const FootprintFeature& f = features[k];
+        OGRFeature feature(layer->GetLayerDefn());
+        feature.SetField("id", f.id.c_str());
+        feature.SetField("name", f.name.c_str());
+        OGRPolygon polygon;
+        std::vector<const Polygon2*> rings{&f.outer};
+        for (const Polygon2& hole : f.holes)
+        {
+            rings.push_back(&hole);
+        }
+        for (const Polygon2* ring : rings)
+        {
+            OGRLinearRing r;
+            for (const auto& p : *ring)
+            {
+                r.addPoint(p[0] + testing::kDelftOrigin[0], p[1] + testing::kDelftOrigin[1]);
+            }
+            r.closeRings();
+            polygon.addRing(&r);
+        }
+        feature.SetGeometry(&polygon);
+        if (layer->CreateFeature(&feature) != OGRERR_NONE)
+        {
+            problem = "cannot write footprint " + f.id + " to " + file.string();
+        }
+    }
+    GDALClose(dataset);
+    return problem;
+}
+
 TEST(CityFootprints, EveryFootprintGetsExactlyItsBuilding)
 {
     Fixture fixture;
@@ -388,47 +445,7 @@ TEST(CityFootprints, FootprintsInAnotherCrsAndFormatAreReprojected)
     testing::write_geojson(fixture.dir.path() / "wgs84.geojson", lonlat, "");
 
     const fs::path gpkg = fixture.dir.path() / "footprints.gpkg";
-    {
-        GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GPKG");
-        ASSERT_NE(driver, nullptr);
-        GDALDataset* dataset = driver->Create(gpkg.string().c_str(), 0, 0, 0, GDT_Unknown, nullptr);
-        ASSERT_NE(dataset, nullptr);
-        OGRLayer* layer = dataset->CreateLayer("footprints", &rd, wkbPolygon, nullptr);
-        OGRFieldDefn id("id", OFTString);
-        OGRFieldDefn name("name", OFTString);
-        layer->CreateField(&id);
-        layer->CreateField(&name);
-        for (const FootprintFeature& f : fixture.scene.footprints)
-        {
-            OGRFeature feature(layer->GetLayerDefn());
-            feature.SetField("id", f.id.c_str());
-            feature.SetField("name", f.name.c_str());
-            OGRPolygon polygon;
-            for (const Polygon2* ring : {&f.outer})
-            {
-                OGRLinearRing r;
-                for (const auto& p : *ring)
-                {
-                    r.addPoint(p[0] + testing::kDelftOrigin[0], p[1] + testing::kDelftOrigin[1]);
-                }
-                r.closeRings();
-                polygon.addRing(&r);
-            }
-            for (const Polygon2& hole : f.holes)
-            {
-                OGRLinearRing r;
-                for (const auto& p : hole)
-                {
-                    r.addPoint(p[0] + testing::kDelftOrigin[0], p[1] + testing::kDelftOrigin[1]);
-                }
-                r.closeRings();
-                polygon.addRing(&r);
-            }
-            feature.SetGeometry(&polygon);
-            ASSERT_EQ(layer->CreateFeature(&feature), OGRERR_NONE);
-        }
-        GDALClose(dataset);
-    }
+    ASSERT_EQ(write_ogr(gpkg, "GPKG", fixture.scene.footprints, rd), "");
 
     for (const fs::path& file : {fixture.dir.path() / "wgs84.geojson", gpkg})
     {
@@ -462,6 +479,50 @@ TEST(CityFootprints, FootprintsInAnotherCrsAndFormatAreReprojected)
             EXPECT_NEAR(a.area, b.area, (exact ? 1e-9 : 1e-4) * b.area) << file << " " << id;
             EXPECT_NEAR((a.centroid - b.centroid).norm(), 0.0, exact ? 1e-7 : 1e-3) << id;
         }
+    }
+}
+
+TEST(CityFootprints, ShapefileAndFlatGeobufGiveTheSameBuildingsAsGeoJson)
+{
+    Fixture fixture;
+    fixture.spec.footprint_margin_m = 0.05;  // as above: walls on the outlines stay put
+    const SplitRun reference = run(fixture.spec);
+    ASSERT_TRUE(reference.city);
+    ASSERT_FALSE(reference.buildings.empty());
+    OGRSpatialReference rd;  // the GeoJSON's CRS: no reprojection, the same numbers
+    rd.importFromEPSG(28992);
+    rd.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    const auto total_area = [](const std::vector<BuildingMesh>& meshes)
+    {
+        double area = 0.0;
+        for (const BuildingMesh& m : meshes)
+        {
+            area += testing::measure(m.mesh).area;
+        }
+        return area;
+    };
+    for (const auto& [driver, name] :
+         {std::pair{"ESRI Shapefile", "footprints.shp"}, std::pair{"FlatGeobuf", "footprints.fgb"}})
+    {
+        const fs::path file = fixture.dir.path() / name;
+        ASSERT_EQ(write_ogr(file, driver, fixture.scene.footprints, rd), "");
+        fixture.spec.footprints = file;
+        const SplitRun other = run(fixture.spec);
+        ASSERT_TRUE(other.city) << driver;
+        ASSERT_EQ(other.buildings.size(), reference.buildings.size()) << driver;
+        for (std::size_t i = 0; i < other.buildings.size(); ++i)
+        {
+            const BuildingRef& got = other.city->buildings()[i];
+            const BuildingRef& want = reference.city->buildings()[i];
+            EXPECT_EQ(got.id, want.id) << driver;
+            EXPECT_EQ(got.attributes, want.attributes) << driver << " " << want.id;
+            const testing::SurfaceMeasure a = testing::measure(other.buildings[i].mesh);
+            const testing::SurfaceMeasure b = testing::measure(reference.buildings[i].mesh);
+            EXPECT_NEAR(a.area, b.area, 1e-9 * b.area) << driver << " " << want.id;
+            EXPECT_NEAR((a.centroid - b.centroid).norm(), 0.0, 1e-7) << driver << " " << want.id;
+        }
+        const double want_remainder = total_area(reference.remainders);
+        EXPECT_NEAR(total_area(other.remainders), want_remainder, 1e-9 * want_remainder) << driver;
     }
 }
 

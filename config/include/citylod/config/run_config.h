@@ -74,8 +74,12 @@ struct SplitConfig
     SplitStrategy strategy = SplitStrategy::components;
     std::filesystem::path footprints;  //!< GeoPackage, Shapefile, GeoJSON or FlatGeobuf
     std::string id_field;              //!< footprint attribute holding the building id; empty = FID
-    double margin_m = 0.0;             //!< buffer of each footprint before clipping
-    double weld_tolerance_m = 0.0;     //!< seam welding; 0 = derived from the data
+    //! Buffer of each footprint before clipping. Not 0 by default: walls stand on their outline and
+    //! noise puts them on both sides of it, so an exact cut splits every facade between the
+    //! building and the terrain and locks the cut's vertices (the sample city's LODs kept 13,187
+    //! vertices at 0 m, 1,736 at 0.5 m). A buffer never takes what lies in another footprint.
+    double margin_m = 0.5;
+    double weld_tolerance_m = 0.0;       //!< seam welding; 0 = derived from the data
     double min_component_area_m2 = 0.0;  //!< smaller components are clutter; 0 = derived
     bool keep_small_components = false;
     bool split_ground = false;  //!< cut the terrain off by height above ground (components)
@@ -93,6 +97,9 @@ struct OutputConfig
     GlbCompression glb_compression = GlbCompression::none;
     //! Reassemble each input tile from its buildings' LODs and its simplified terrain remainder.
     bool tiles = true;
+    //! Also one mesh per LOD for the whole run (city/lodK.obj, .ply), streamed from the tiles'
+    //! meshes in the frame of the first tile (docs/outputs.md); needs `tiles` and obj or ply.
+    bool city_mesh = false;
 };
 
 struct LimitsConfig

@@ -81,6 +81,10 @@ struct FilterReport
     bool converged = false;            //!< stopped early on stop_displacement_ratio
     double max_displacement_m = 0.0;   //!< of the last iteration
     double mean_displacement_m = 0.0;  //!< of the last iteration, over the free vertices
+    //! RMS over the free vertices of the distance between filtered and input positions: an
+    //! estimate of the input's position noise, which the filter removed (segment's plane
+    //! regularization uses it, SegmentParams::position_noise_m).
+    double rms_total_displacement_m = 0.0;
     std::vector<double> seconds_per_iteration;
     double setup_seconds = 0.0;  //!< adjacency construction, once per call
     //! topological or geometric when every iteration used that neighbourhood; automatic when the

@@ -66,6 +66,29 @@ struct SegmentParams
     double max_projection_m = 0.0;
     //! Chosen by us: flattest seeds first, see docs/segment.md.
     SeedOrder seed_order = SeedOrder::flatness;
+
+    // Plane regularization (ours, not in the paper; docs/segment.md). Buildings have vertical
+    // walls, horizontal flat roofs and walls aligned with a few main directions, but a small plane
+    // under noise cannot show it: 30 vertices with 0.1 m noise over 1.5 m fix a normal to only
+    // about 2.5 deg. A plane is snapped to vertical, horizontal or a main azimuth only when its
+    // deviation is within regularize_sigmas standard errors of its own normal estimate, so large
+    // planes that truly lean (a drainage slope, a leaning wall) keep their measured normal. Up is
+    // +z: every frame of the project is z-up.
+    //! Run the plane regularization after the least-squares planes (before contour projection,
+    //! so lines and corners use the regularized planes).
+    bool regularize = true;
+    //! k: snap when the deviation is at most k standard errors of the normal in that direction.
+    //! Chosen by us: 3 sigma, a regular plane is kept at 99.7 % while a 2 deg lean on 50 m^2
+    //! stays measured.
+    double regularize_sigmas = 3.0;
+    //! Never snap a normal further than this, however noisy its plane. Chosen by us: below the
+    //! pitch of real roofs (oblique pitches are never snapped).
+    double regularize_max_deg = 10.0;
+    //! Standard deviation of the input's position noise, metres; 0 = the RMS of each region's
+    //! interior vertices about their own plane (docs/segment.md, 4b).
+    //! After filtering the regions are smooth and their RMS hides the noise the plane was estimated
+    //! from, so simplify() sets it from FilterReport::rms_total_displacement_m.
+    double position_noise_m = 0.0;
 };
 
 struct Region
@@ -75,6 +98,10 @@ struct Region
     std::size_t faces = 0;
     Vec3d centroid{0.0, 0.0, 0.0};  //!< area centroid of the faces (mesh-local coordinates)
     double rms_m = 0.0;             //!< RMS distance of the faces (as fitted) to the plane
+    // What plane regularization did (all false: the plane is the least-squares one).
+    bool snapped_horizontal = false;  //!< normal set to +z or -z
+    bool snapped_vertical = false;    //!< normal's z component removed
+    bool snapped_azimuth = false;     //!< normal turned about z onto a main direction
 };
 
 struct SegmentStats
@@ -98,6 +125,14 @@ struct SegmentStats
     std::size_t projections_skipped_far = 0;
     //! Projections undone because a face would have folded over or collapsed.
     std::size_t projections_reverted = 0;
+    // Plane regularization: planes snapped to each kind of direction (a wall can be counted both
+    // vertical and azimuth).
+    std::size_t planes_snapped_horizontal = 0;
+    std::size_t planes_snapped_vertical = 0;
+    std::size_t planes_snapped_azimuth = 0;
+    //! The building's main horizontal direction (normals of walls), in [0, 90) deg from +x; 0 when
+    //! regularization was off or found no wall.
+    double main_azimuth_deg = 0.0;
     // The thresholds actually used (after automatic scaling), and the scales they came from.
     double angle_tolerance_deg = 0.0;
     double min_region_area_m2 = 0.0;
@@ -106,12 +141,16 @@ struct SegmentStats
     double merge_angle_deg = 0.0;
     double merge_offset_m = 0.0;
     double max_projection_m = 0.0;
+    double regularize_sigmas = 0.0;   //!< 0 when regularization is off
+    double regularize_max_deg = 0.0;  //!< 0 when regularization is off
+    //! The position noise used (SegmentParams::position_noise_m); 0 = each region's interior RMS.
+    double position_noise_m = 0.0;
     double mean_edge_length_m = 0.0;
     double bbox_diagonal_m = 0.0;
     double seconds = 0.0;          //!< whole call
     double grow_seconds = 0.0;     //!< topology arrays and region growing
     double refine_seconds = 0.0;   //!< region graph, small regions, coplanar merging
-    double fit_seconds = 0.0;      //!< final least-squares planes
+    double fit_seconds = 0.0;      //!< final least-squares planes and their regularization
     double contour_seconds = 0.0;  //!< contour edges and vertex projection
 };
 
@@ -144,8 +183,8 @@ struct Structure
     SegmentStats stats;
 };
 
-//! \return bad_params with a reason when a field is out of range (angles in (0, 90) deg, lengths
-//! and areas finite and >= 0).
+//! \return bad_params with a reason when a field is out of range (angles in (0, 90) deg, lengths,
+//! areas and regularize_sigmas finite and >= 0).
 [[nodiscard]] Status validate(const SegmentParams& params);
 
 //! Segments \p mesh. \p face_normals are the filtered normals (FilterReport::face_normals), indexed

@@ -69,6 +69,10 @@ struct RunSummary
 //! The tiler's view of the config's input, georeference, split and selection.
 [[nodiscard]] tiler::CityInputSpec city_input_spec(const config::RunConfig& config);
 
+//! Opens \p config's city on the run's thread count (`threads`; opening decodes tiles in
+//! parallel, and `--threads 1` means one core throughout), logging its warnings and size.
+[[nodiscard]] Result<std::shared_ptr<const tiler::City>> open_city(const config::RunConfig& config);
+
 //! Runs \p config over an opened \p city. Building failures are in the summary (failed > 0), not
 //! in the status; the status fails only when the run itself cannot go on (output folder not
 //! writable, inputs unreadable for hashing, manifest not written).
