@@ -106,16 +106,15 @@ Result<std::string> without_timing(std::string_view manifest_json)
 
 Result<std::string> merge_manifests(std::span<const std::string> manifests)
 {
-    using OrderedJson = nlohmann::ordered_json;
     if (manifests.empty())
     {
         return Status::error(Errc::bad_params, "merge: no manifest given");
     }
-    OrderedJson header;
-    std::map<std::string, OrderedJson> buildings;
-    std::map<std::string, OrderedJson> tiles;
+    nlohmann::ordered_json header;
+    std::map<std::string, nlohmann::ordered_json> buildings;
+    std::map<std::string, nlohmann::ordered_json> tiles;
     double seconds = 0.0;
-    const auto same_apart_from_timing = [](OrderedJson a, OrderedJson b)
+    const auto same_apart_from_timing = [](nlohmann::ordered_json a, nlohmann::ordered_json b)
     {
         detail::strip_timing(a);
         detail::strip_timing(b);
@@ -123,7 +122,7 @@ Result<std::string> merge_manifests(std::span<const std::string> manifests)
     };
     for (std::size_t i = 0; i < manifests.size(); ++i)
     {
-        auto document = OrderedJson::parse(manifests[i], nullptr, false);
+        auto document = nlohmann::ordered_json::parse(manifests[i], nullptr, false);
         const std::string name = "manifest " + std::to_string(i + 1);
         if (document.is_discarded() || !document.is_object() ||
             document.value("format", "") != std::string(kManifestFormat) ||
@@ -170,17 +169,17 @@ Result<std::string> merge_manifests(std::span<const std::string> manifests)
             seconds += document["timing"]["total_s"].get<double>();
         }
     }
-    std::vector<OrderedJson> building_list;
+    std::vector<nlohmann::ordered_json> building_list;
     for (auto& [id, building] : buildings)
     {
         building_list.push_back(std::move(building));
     }
-    std::vector<OrderedJson> tile_list;
+    std::vector<nlohmann::ordered_json> tile_list;
     for (auto& [name, tile] : tiles)
     {
         tile_list.push_back(std::move(tile));
     }
-    const OrderedJson timing = {{"total_s", seconds}};
+    const nlohmann::ordered_json timing = {{"total_s", seconds}};
     return detail::dump_manifest(
         detail::assemble_manifest(header, std::move(building_list), std::move(tile_list), timing));
 }

@@ -20,8 +20,7 @@ Result<MergeSummary> write_merged_outputs(const config::RunConfig& config, const
                                           nlohmann::ordered_json united,
                                           std::chrono::steady_clock::time_point start)
 {
-    using OrderedJson = nlohmann::ordered_json;
-    std::map<std::string, OrderedJson> by_id;
+    std::map<std::string, nlohmann::ordered_json> by_id;
     for (auto& entry : united["buildings"])
     {
         // The id first: json's assignment takes its operand by value, moved before the key.
@@ -29,12 +28,12 @@ Result<MergeSummary> write_merged_outputs(const config::RunConfig& config, const
         by_id[id] = std::move(entry);
     }
     // In the city's order, as a local run hands them to the tile assembly.
-    std::vector<OrderedJson> entries;
+    std::vector<nlohmann::ordered_json> entries;
     for (const tiler::BuildingRef& building : city.buildings())
     {
         entries.push_back(std::move(by_id[building.id]));
     }
-    std::vector<OrderedJson> tiles;
+    std::vector<nlohmann::ordered_json> tiles;
     const auto tiles_start = std::chrono::steady_clock::now();
     if (config.output.tiles && !config.select.bbox)
     {
@@ -48,10 +47,11 @@ Result<MergeSummary> write_merged_outputs(const config::RunConfig& config, const
     }
     const auto seconds = [](auto from)
     { return std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count(); };
-    OrderedJson timing = united["timing"];
+    nlohmann::ordered_json timing = united["timing"];
     timing["tiles_s"] = seconds(tiles_start);
     timing["merge_s"] = seconds(start);
-    OrderedJson manifest = assemble_manifest(united, std::move(entries), std::move(tiles), timing);
+    nlohmann::ordered_json manifest =
+        assemble_manifest(united, std::move(entries), std::move(tiles), timing);
     // The whole-city outputs a local run writes after its buildings, from the same manifest
     // (a local run over a selection writes none).
     if (!config.select.bbox && config.select.tiles.empty())
