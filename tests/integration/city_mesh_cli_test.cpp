@@ -17,6 +17,7 @@
 
 #include "citylod/core/io.h"
 
+#include "cli_cities.h"
 #include "cli_runner.h"
 #include "json_schema.h"
 
@@ -27,12 +28,13 @@ namespace
 
 using nlohmann::json;
 using testing::quoted;
+using testing::read_json;
 using testing::read_text;
 using testing::run_command;
 using testing::TempDir;
 
 const std::filesystem::path kSource = CITYLOD_SOURCE_DIR;
-const std::filesystem::path kCity = kSource / "data/sample/city";
+const std::filesystem::path& kCity = testing::kSampleCity;
 
 using Point = std::array<double, 3>;
 
@@ -122,12 +124,6 @@ std::map<std::string, std::string> city_files(const std::filesystem::path& out)
         files[item.path().filename().string()] = read_text(item.path());
     }
     return files;
-}
-
-json read_json(const std::filesystem::path& path)
-{
-    std::ifstream in(path);
-    return json::parse(in);
 }
 
 class SampleCityMesh : public ::testing::Test

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_cities.h"
 #include "cli_runner.h"
 #include "npm_package.h"
 
@@ -27,7 +28,7 @@ using testing::TempDir;
 
 const std::filesystem::path kSource = CITYLOD_SOURCE_DIR;
 const std::filesystem::path kSchemas = kSource / "tests/data/schemas";
-const std::filesystem::path kCity = kSource / "data/sample/city";
+const std::filesystem::path& kCity = testing::kSampleCity;
 
 std::string run_flags(const std::filesystem::path& out, int threads)
 {

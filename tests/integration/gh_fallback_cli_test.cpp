@@ -21,14 +21,9 @@ namespace
 
 using nlohmann::json;
 using testing::quoted;
+using testing::read_json;
 using testing::run_command;
 using testing::TempDir;
-
-json read_json(const std::filesystem::path& path)
-{
-    std::ifstream in(path);
-    return json::parse(in);
-}
 
 std::map<std::string, json> by_id(const json& manifest)
 {

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_cities.h"
 #include "cli_runner.h"
 #include "output_tree.h"
 
@@ -22,12 +23,12 @@ namespace
 
 using nlohmann::json;
 using testing::quoted;
+using testing::read_json;
 using testing::read_text;
 using testing::run_command;
 using testing::TempDir;
 
-const std::filesystem::path kSample =
-    std::filesystem::path(CITYLOD_SOURCE_DIR) / "data/sample/city";
+const std::filesystem::path& kSample = testing::kSampleCity;
 
 // The config every job and the merge share, as flags.
 std::string city_flags(const std::string& lods = "0.3,auto")
@@ -56,11 +57,6 @@ testing::CommandResult merge(const std::filesystem::path& out,
     }
     return run_command(
         "-q merge" + city_flags() + extra + " --out " + quoted(out) + " --jobs" + folders, scratch);
-}
-
-json read_json(const std::filesystem::path& path)
-{
-    return json::parse(read_text(path));
 }
 
 // The manifest as written, in its key order, without its "timing" members.

@@ -25,6 +25,7 @@ namespace
 using nlohmann::json;
 using testing::kQuickRunFlags;
 using testing::quoted;
+using testing::read_json;
 using testing::run_command;
 using testing::TempDir;
 
@@ -32,12 +33,6 @@ using testing::TempDir;
 void write_run_city(const std::filesystem::path& path, int houses = 3)
 {
     testing::write_mixed_houses(path, houses, /*first_seed=*/3);
-}
-
-json read_json(const std::filesystem::path& path)
-{
-    std::ifstream in(path);
-    return json::parse(in);
 }
 
 std::map<std::string, std::string> mesh_files(const std::filesystem::path& folder)

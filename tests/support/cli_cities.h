@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "citylod/core/io.h"
 #include "citylod/synth/building.h"
@@ -17,6 +18,16 @@
 
 namespace citylod::testing
 {
+
+//! The bundled sample city: 4 tiles of 3DBAG buildings with footprints (data/sample/SOURCES.md).
+inline const std::filesystem::path kSampleCity =
+    std::filesystem::path(CITYLOD_SOURCE_DIR) / "data/sample/city";
+
+//! A JSON file the CLI wrote (manifest, report JSON, plan), parsed.
+inline nlohmann::json read_json(const std::filesystem::path& path)
+{
+    return nlohmann::json::parse(read_text(path));
+}
 
 //! \p houses noisy synthetic houses 40 m apart in one mesh file, one building per connected
 //! component: house i has shape shapes[i % size] and seed first_seed + i.
