@@ -162,13 +162,6 @@ std::vector<std::string> building_files(const OrderedJson& entry)
     return files;
 }
 
-bool relative_inside(const std::string& file)
-{
-    const std::filesystem::path path(file);
-    return !file.empty() && path.is_relative() && !path.has_root_name() &&
-           std::none_of(path.begin(), path.end(), [](const auto& part) { return part == ".."; });
-}
-
 struct Placement
 {
     std::filesystem::path from;
@@ -256,7 +249,7 @@ Result<JobMergeSummary> merge_jobs(const config::RunConfig& config, const tiler:
             for (const std::string& file : building_files(entry))
             {
                 std::error_code error;
-                if (!relative_inside(file))
+                if (!detail::stays_inside(file))
                 {
                     return job_error(where, "names a file outside its folder: '" + file + "'");
                 }

@@ -1,5 +1,9 @@
 #include "detail/output_guard.h"
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 #include "detail/building_job.h"
 
 namespace citylod::scheduler::detail
@@ -33,24 +37,17 @@ Status check_output_folder(const std::filesystem::path& out_dir)
     return {};
 }
 
+bool stays_inside(const std::string& file)
+{
+    const std::filesystem::path path(file);
+    return !file.empty() && path.is_relative() && !path.has_root_name() &&
+           std::none_of(path.begin(), path.end(), [](const auto& part) { return part == ".."; });
+}
+
 bool entry_files_inside(const nlohmann::ordered_json& entry)
 {
-    for (const std::string& file : entry_files(entry))
-    {
-        const std::filesystem::path path(file);
-        if (file.empty() || !path.is_relative() || path.has_root_name())
-        {
-            return false;
-        }
-        for (const auto& part : path)
-        {
-            if (part == "..")
-            {
-                return false;
-            }
-        }
-    }
-    return true;
+    const std::vector<std::string> files = entry_files(entry);
+    return std::all_of(files.begin(), files.end(), stays_inside);
 }
 
 }  // namespace citylod::scheduler::detail

@@ -16,6 +16,10 @@ namespace citylod::scheduler::detail
 //! folder come from output_name(), so with no link in the tree no write can leave it.
 [[nodiscard]] Status check_output_folder(const std::filesystem::path& out_dir);
 
+//! Whether \p file is a non-empty relative path without a root name or "..": a name read from a
+//! manifest or journal that stays inside the folder it is relative to.
+[[nodiscard]] bool stays_inside(const std::string& file);
+
 //! Whether every file a journal entry names (entry_files()) is a relative path without "..":
 //! a journal is read back from disk, and an edited or corrupted one must not make a resumed run
 //! trust, list or read files outside the output folder.
