@@ -6,9 +6,17 @@
 // standard error of sigma / sqrt(N w^T C w) radians (C the covariance of the points about their
 // centroid: the normal tilts towards w when the points at +w and -w move apart along the normal).
 // A plane is moved onto a regular direction t only when the angle to t is within k of those
-// standard errors, taken in the direction in which the normal would move. A big, well-measured
-// plane therefore keeps a real lean of a degree or two, while a dormer cheek of 30 vertices, whose
-// normal the noise leaves uncertain by several degrees, gets the regular direction.
+// standard errors, taken in the direction in which the normal would move (the Mahalanobis distance
+// of the normal's deviation). A big, well-measured plane therefore keeps a real lean of a degree or
+// two, while a dormer cheek of 30 vertices, whose normal the noise leaves uncertain by several
+// degrees, gets the regular direction.
+//
+// k is a confidence level in Gaussian sigmas. Vertical and azimuth fix one parameter of the
+// normal, whose distance then follows |N(0,1)|; horizontal fixes both tilt components, and a
+// distance in two parameters follows a Rayleigh law, which exceeds 3 four times as often (1.1 %
+// against 0.27 %: on the 20 % dormer house a truly flat dormer top came out 3.3 standard errors
+// off). Horizontal is therefore tested at the chi-square(2) quantile of the same confidence (3.44
+// for k = 3).
 //
 // The evidence is taken from the region's interior: the vertices of its faces that touch no other
 // region. Along a crease the filter rounds the surface and a row of the neighbour's faces often
@@ -70,6 +78,27 @@ struct Sample
     bool valid = false;           // false: the vertices span no plane
 };
 
+// The distance in standard errors that a deviation in two parameters stays within with the same
+// probability as one parameter within \p sigmas: the chi-square(2) quantile
+// sqrt(-2 ln(1 - confidence)), confidence = erf(sigmas / sqrt 2).
+double snap_two_parameter_sigmas(double sigmas)
+{
+    const double tail = std::erfc(sigmas / std::numbers::sqrt2);
+    if (tail > 0.0)
+    {
+        return std::sqrt(-2.0 * std::log(tail));
+    }
+    // Underflow (sigmas > 26): erfc(x) ~ exp(-x^2) / (x sqrt(pi)).
+    return std::sqrt(sigmas * sigmas + 2.0 * std::log(sigmas * std::sqrt(0.5 * std::numbers::pi)));
+}
+
+// How many parameters of the normal a snap fixes: its statistic has that many degrees of freedom.
+enum class SnapDegreesOfFreedom
+{
+    one,  // vertical (the z component), azimuth (the turn about z)
+    two,  // horizontal (both tilt components)
+};
+
 // The statistical test of the file comment: may the sample's normal be replaced by the unit
 // direction \p target?
 class SnapTest
@@ -77,12 +106,14 @@ class SnapTest
 public:
     explicit SnapTest(const RegularizeSettings& settings)
         : sigmas_(settings.sigmas),
+          two_parameter_sigmas_(snap_two_parameter_sigmas(settings.sigmas)),
           max_rad_(settings.max_deg * kRadPerDeg),
           noise_m_(settings.position_noise_m)
     {
     }
 
-    [[nodiscard]] bool accepts(const Sample& sample, const Vec3d& target) const
+    [[nodiscard]] bool accepts(const Sample& sample, const Vec3d& target,
+                               SnapDegreesOfFreedom constrained) const
     {
         const Vec3d& n = sample.normal;
         const double delta = angle_between(n, target);
@@ -104,11 +135,13 @@ public:
             return true;  // no extent in that direction: the data say nothing about the tilt
         }
         const double sigma = std::max(noise_m_, sample.rms_m);
-        return delta <= sigmas_ * sigma / std::sqrt(spread_m2);
+        const double k = constrained == SnapDegreesOfFreedom::two ? two_parameter_sigmas_ : sigmas_;
+        return delta <= k * sigma / std::sqrt(spread_m2);
     }
 
 private:
     double sigmas_;
+    double two_parameter_sigmas_;
     double max_rad_;
     double noise_m_;
 };
@@ -311,7 +344,7 @@ RegularizeCounts regularize_planes(const Mesh& mesh, const FaceTopology& faces,
         }
         Region& out = regions[r];
         const Vec3d up(0.0, 0.0, sample.normal[2] >= 0.0 ? 1.0 : -1.0);
-        if (test.accepts(sample, up))
+        if (test.accepts(sample, up, SnapDegreesOfFreedom::two))
         {
             out.plane.normal = up;
             out.snapped_horizontal = true;
@@ -321,7 +354,8 @@ RegularizeCounts regularize_planes(const Mesh& mesh, const FaceTopology& faces,
         }
         const Vec3d h = horizontal_part(sample.normal);
         const double length = h.norm();
-        if (length > kNoHorizontalPart && test.accepts(sample, h / length))
+        if (length > kNoHorizontalPart &&
+            test.accepts(sample, h / length, SnapDegreesOfFreedom::one))
         {
             // The azimuth stays the least-squares plane's until (c).
             const Vec3d own = horizontal_part(out.plane.normal);
@@ -366,7 +400,7 @@ RegularizeCounts regularize_planes(const Mesh& mesh, const FaceTopology& faces,
             const double data_theta = std::atan2(sample.normal[1], sample.normal[0]);
             const Vec3d data_turned =
                 turned_to(sample.normal, nearest_main_direction(data_theta, theta0));
-            if (test.accepts(sample, data_turned))
+            if (test.accepts(sample, data_turned, SnapDegreesOfFreedom::one))
             {
                 // To the direction the test accepted (the plane's own nearest one could be the
                 // other side of a 45-degree split when plane and interior disagree).

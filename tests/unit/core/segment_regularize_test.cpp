@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -182,6 +184,70 @@ TEST(SegmentRegularize, WellMeasuredLeaningPlanesKeepTheirNormals)
     EXPECT_EQ(roofs, 1);
     EXPECT_EQ(leaning_walls, 2);
     EXPECT_EQ(plumb_walls, 2);
+}
+
+// "regularize_sigmas standard errors" is a confidence level: a horizontal snap fixes both tilt
+// components, so its distance (a Rayleigh variable under noise) is held to the chi-square(2)
+// quantile of that confidence, 3.44 for k = 3, while a vertical snap fixes one component and is
+// held to 3. A clean square tilted by an exact angle, with position_noise_m chosen to put the tilt
+// at a given number of standard errors of the test's own formula, shows both bounds.
+TEST(SegmentRegularize, HorizontalIsTestedInTwoParametersVerticalInOne)
+{
+    const Mesh patch =
+        synth::make_building({.shape = Shape::plane, .edge_length_m = 1.0, .seed = 4}).clean;
+    // The test's evidence: the vertices of the faces that touch no border (here the mesh border).
+    std::vector<std::uint8_t> interior(patch.n_vertices(), 0);
+    for (const FaceHandle f : patch.faces())
+    {
+        const auto range = patch.fv_range(f);
+        if (std::none_of(range.begin(), range.end(),
+                         [&](VertexHandle v) { return patch.is_boundary(v); }))
+        {
+            for (const VertexHandle v : range)
+            {
+                interior[static_cast<std::size_t>(v.idx())] = 1;
+            }
+        }
+    }
+    double count = 0.0;
+    double sum = 0.0;
+    double sum_squares = 0.0;
+    for (const VertexHandle v : patch.vertices())
+    {
+        if (interior[static_cast<std::size_t>(v.idx())] != 0)
+        {
+            const double y = patch.point(v)[1];
+            count += 1.0;
+            sum += y;
+            sum_squares += y * y;
+        }
+    }
+    ASSERT_GT(count, 20.0);
+    // Turning about x moves the normal along the image of y, whose spread is that of y.
+    const double spread_m2 = sum_squares - sum * sum / count;  // N w^T C w
+    const double tilt = 2.0 * std::numbers::pi / 180.0;
+    // The patch turned by \p angle about x, its 2 deg deviation from the target at \p ratio
+    // standard errors.
+    const auto segment_turned = [&](double angle, double ratio)
+    {
+        Mesh mesh = patch;
+        transform_points(mesh,
+                         [&](const Vec3d& p)
+                         {
+                             return Vec3d(p[0], std::cos(angle) * p[1] - std::sin(angle) * p[2],
+                                          std::sin(angle) * p[1] + std::cos(angle) * p[2]);
+                         });
+        const double noise_m = tilt * std::sqrt(spread_m2) / ratio;
+        const Regularized s = segment_noisy(mesh, false, {.position_noise_m = noise_m});
+        EXPECT_EQ(s.structure.regions.size(), 1U);
+        return s.structure.regions.empty() ? Region{} : s.structure.regions.front();
+    };
+    const double horizontal = tilt;
+    const double vertical = 0.5 * std::numbers::pi - tilt;
+    EXPECT_TRUE(segment_turned(horizontal, 3.3).snapped_horizontal);
+    EXPECT_FALSE(segment_turned(horizontal, 3.6).snapped_horizontal);
+    EXPECT_TRUE(segment_turned(vertical, 2.9).snapped_vertical);
+    EXPECT_FALSE(segment_turned(vertical, 3.3).snapped_vertical);
 }
 
 // A building turned by 27 deg about z: the small planes are regularized to its own directions,

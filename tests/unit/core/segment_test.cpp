@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -186,6 +187,38 @@ TEST_P(SegmentPlanar, SmallPlanesAreNoiseLimitedWithoutRegularization)
                   st.stats.planes_snapped_azimuth,
               0U);
 }
+
+// One seed per case above; here the dormer house, whose small planes are the hardest, over ten
+// seeds. Seed 6 at 20 % had a dormer top whose interior (57 vertices, noise 0.059 m) came out 2.2
+// deg off, 3.3 standard errors: a noise draw (the same vertices' raw noisy positions are 2.1 deg
+// off) that the horizontal test's two-parameter bound (3.44) accepts and a one-parameter bound (3)
+// did not.
+class SegmentDormerSeeds : public ::testing::TestWithParam<std::tuple<double, std::uint64_t>>
+{
+};
+
+TEST_P(SegmentDormerSeeds, EveryTruePlaneWithinOneDegree)
+{
+    const auto [noise, seed] = GetParam();
+    const Segmented s = run(Shape::dormers, noise, 0.5, /*filtered=*/true, {}, seed);
+    const testing::Match m = testing::match_regions(s.building, s.structure, kSmallPlaneM2);
+    EXPECT_EQ(m.regions, m.patches) << "planes found vs truth";
+    EXPECT_EQ(m.matched, m.patches) << "one-to-one matches";
+    EXPECT_LT(m.max_normal_error_deg, 1.0) << "planes of 10 m2 and more";
+    EXPECT_LT(m.max_small_normal_error_deg, 1.0) << "planes under 10 m2";
+    EXPECT_LT(m.max_offset_error_m, 0.5 * s.building.mean_edge_length_m);
+}
+
+INSTANTIATE_TEST_SUITE_P(NoiseSeeds, SegmentDormerSeeds,
+                         ::testing::Combine(::testing::Values(0.1, 0.2),
+                                            ::testing::Range<std::uint64_t>(1, 11)),
+                         [](const auto& param_info)
+                         {
+                             return "noise" +
+                                    std::to_string(static_cast<int>(
+                                        std::lround(std::get<0>(param_info.param) * 100.0))) +
+                                    "_seed" + std::to_string(std::get<1>(param_info.param));
+                         });
 
 TEST(SegmentPlanar, FaceIndexSeedOrderFindsThePlanesToo)
 {

@@ -77,9 +77,10 @@ struct SegmentParams
     //! Run the plane regularization after the least-squares planes (before contour projection,
     //! so lines and corners use the regularized planes).
     bool regularize = true;
-    //! k: snap when the deviation is at most k standard errors of the normal in that direction.
-    //! Chosen by us: 3 sigma, a regular plane is kept at 99.7 % while a 2 deg lean on 50 m^2
-    //! stays measured.
+    //! k: snap when the deviation is at most k standard errors of the normal in that direction,
+    //! read as a confidence level: a horizontal snap fixes two parameters of the normal and is
+    //! held to the chi-square(2) quantile of the same confidence (3.44 for k = 3). Chosen by us:
+    //! 3 sigma, a regular plane is kept at 99.7 % while a 2 deg lean on 50 m^2 stays measured.
     double regularize_sigmas = 3.0;
     //! Never snap a normal further than this, however noisy its plane. Chosen by us: below the
     //! pitch of real roofs (oblique pitches are never snapped).
