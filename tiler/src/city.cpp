@@ -113,7 +113,7 @@ std::size_t TileData::bytes() const
 {
     return soup.bytes() + component.capacity() * sizeof(std::int32_t) +
            (component_offsets.capacity() + component_faces.capacity()) * sizeof(std::uint32_t) +
-           vertex_mixed.capacity() + grid.bytes();
+           vertex_mixed.capacity() + grid.bytes() + seam.capacity() * sizeof(SeamVertex);
 }
 
 Result<std::shared_ptr<const City>> CityImpl::create(const CityInputSpec& spec)
@@ -177,16 +177,103 @@ Result<std::shared_ptr<const City>> CityImpl::create(const CityInputSpec& spec)
     return std::shared_ptr<const City>(std::move(city));
 }
 
-void CityImpl::apply_weld(std::size_t tile, TileSoup& soup) const
+Result<std::vector<SeamVertex>> CityImpl::seam_of(std::size_t tile) const
 {
-    if (tile >= weld_.tile_vertices.size())
+    if (tile >= seam_spilled_.size())
     {
-        return;
+        return std::vector<SeamVertex>{};
     }
-    for (const auto& [vertex, cluster] : weld_.tile_vertices[tile])
+    if (seam_spilled_[tile] == 0)
     {
-        soup.points[vertex] = weld_.positions[cluster];
+        return unspilled_seams_[tile];
     }
+    std::optional<std::vector<SeamVertex>> seam = spill_->get_seam(tile);
+    if (!seam)
+    {
+        return Status::error(Errc::io_error, tiles_[tile].name +
+                                                 ": cannot read its welded border back from the "
+                                                 "scratch file in the system temp folder");
+    }
+    return std::move(*seam);
+}
+
+Status CityImpl::apply_weld(std::size_t tile, TileData& data) const
+{
+    Result<std::vector<SeamVertex>> seam = seam_of(tile);
+    if (!seam)
+    {
+        return seam.status;
+    }
+    for (const SeamVertex& welded : *seam)
+    {
+        data.soup.points[welded.vertex] = welded.position;
+    }
+    data.seam = std::move(*seam);
+    return Status::success();
+}
+
+// Borders go to the scratch file as the open pass reads them and come back one sweep front at a
+// time: the weld holds the tiles a later tile can still reach, not the city.
+Status CityImpl::weld(std::vector<std::optional<TileBorder>>& unspilled_borders)
+{
+    seam_spilled_.assign(tiles_.size(), 0);
+    unspilled_seams_.assign(tiles_.size(), {});
+    Status failure = Status::success();
+    const BorderReader read = [&](std::size_t tile) -> TileBorder
+    {
+        if (unspilled_borders[tile])
+        {
+            return std::move(*unspilled_borders[tile]);
+        }
+        if (std::optional<TileBorder> border = spill_->get_border(tile))
+        {
+            return std::move(*border);
+        }
+        // Spilled but not readable back: the tile file again (the border is its soup's).
+        Result<TileSoup> soup = load_tile_soup(tiles_[tile].mesh_path);
+        TileBorder border;
+        if (!soup)
+        {
+            if (failure)
+            {
+                failure = soup.status;
+            }
+            return border;
+        }
+        border.vertices = soup->boundary_vertices;
+        for (std::uint32_t v : soup->boundary_vertices)
+        {
+            border.positions.push_back(soup->points[v]);
+        }
+        return border;
+    };
+    const SeamTileSink keep = [&](std::size_t tile, std::vector<SeamVertex>&& seam)
+    {
+        if (spill_->put_seam(tile, seam))
+        {
+            seam_spilled_[tile] = 1;
+        }
+        else
+        {
+            seam.shrink_to_fit();
+            unspilled_seams_[tile] = std::move(seam);
+        }
+    };
+    cluster_member_offsets_.assign(1, 0);
+    cluster_members_.clear();
+    SeamClusterSink list_members;
+    if (spec_.split == SplitStrategy::components)
+    {
+        list_members = [&](std::uint32_t, std::span<const SeamMember> members)
+        {
+            cluster_members_.insert(cluster_members_.end(), members.begin(), members.end());
+            cluster_member_offsets_.push_back(static_cast<std::uint32_t>(cluster_members_.size()));
+        };
+    }
+    weld_stats_ = weld_seams(tile_boxes_, weld_tolerance_, read, keep, list_members);
+    unspilled_borders.clear();
+    unspilled_borders.shrink_to_fit();
+    return failure;
 }
 
 void CityImpl::derive(TileData& data) const
@@ -268,7 +355,10 @@ Result<std::shared_ptr<const TileData>> CityImpl::decode(std::size_t tile) const
         }
         data->soup = std::move(*soup);
     }
-    apply_weld(tile, data->soup);
+    if (Status welded = apply_weld(tile, *data); !welded)
+    {
+        return welded;
+    }
     std::optional<TriangleGrid> grid = from_spill && spec_.split == SplitStrategy::footprints
                                            ? spill_->get_grid(tile)
                                            : std::nullopt;
@@ -294,7 +384,8 @@ Result<std::shared_ptr<const TileData>> CityImpl::tile(std::size_t index) const
 
 Status CityImpl::index_tiles()
 {
-    std::vector<TileBorder> borders(tiles_.size());
+    // Only the borders the scratch file cannot take wait here for the weld.
+    std::vector<std::optional<TileBorder>> borders(tiles_.size());
     std::vector<std::shared_ptr<TileSoup>> kept(tiles_.size());
     std::size_t kept_bytes = 0;
     TileStats total;
@@ -348,13 +439,16 @@ Status CityImpl::index_tiles()
             tiles_[t].bbox[k] = soup->bbox[k] + georef_.origin[k];
             tiles_[t].bbox[k + 3] = soup->bbox[k + 3] + georef_.origin[k];
         }
-        // Held for every tile until the weld: exactly sized (push_back's slack was 2.5 MB of a
-        // 16-tile city's peak).
-        borders[t].vertices = soup->boundary_vertices;
-        borders[t].positions.reserve(soup->boundary_vertices.size());
+        TileBorder border;
+        border.vertices = soup->boundary_vertices;
+        border.positions.reserve(soup->boundary_vertices.size());
         for (std::uint32_t v : soup->boundary_vertices)
         {
-            borders[t].positions.push_back(soup->points[v]);
+            border.positions.push_back(soup->points[v]);
+        }
+        if (!spill_->put_border(t, border))
+        {
+            borders[t].emplace(std::move(border));
         }
         if (spec_.split == SplitStrategy::components && spec_.split_ground)
         {
@@ -378,10 +472,14 @@ Status CityImpl::index_tiles()
         total.face_count > 0 ? total.area_sum / static_cast<double>(total.face_count) : 0.0;
     clutter_area_ = spec_.min_component_area_m2 > 0.0 ? spec_.min_component_area_m2
                                                       : kClutterFaceAreas * mean_face_area;
-    weld_ = weld_seams(borders, weld_tolerance_);
-    if (weld_.ambiguous_clusters > 0)
+    if (Status welded = weld(borders); !welded)
     {
-        warnings_.push_back(spec_.input.string() + ": " + std::to_string(weld_.ambiguous_clusters) +
+        return welded;
+    }
+    if (weld_stats_.ambiguous_clusters > 0)
+    {
+        warnings_.push_back(spec_.input.string() + ": " +
+                            std::to_string(weld_stats_.ambiguous_clusters) +
                             " groups of tile border vertices left unwelded: several vertices of "
                             "one tile within the weld tolerance (" +
                             std::to_string(weld_tolerance_) + " m)");
@@ -393,6 +491,7 @@ Status CityImpl::index_tiles()
     // Deriving a tile's grid or components is per tile too: a batch of one tile per thread at a
     // time (so at most one batch of derived data beyond the cache's), put in tile order.
     std::vector<std::shared_ptr<TileData>> derived(batch);
+    std::vector<Status> derive_status(batch, Status::success());
     for (std::size_t first = 0; first < tiles_.size(); first += batch)
     {
         const std::size_t end = std::min(tiles_.size(), first + batch);
@@ -404,13 +503,17 @@ Status CityImpl::index_tiles()
                                   auto data = std::make_shared<TileData>();
                                   data->soup = std::move(*kept[t]);
                                   kept[t].reset();
-                                  apply_weld(t, data->soup);
+                                  derive_status[t - first] = apply_weld(t, *data);
                                   derive(*data);
                                   derived[t - first] = std::move(data);
                               }
                           });
         for (std::size_t t = first; t < end; ++t)
         {
+            if (!derive_status[t - first])
+            {
+                return derive_status[t - first];
+            }
             if (derived[t - first])
             {
                 cache_->put(t, std::move(derived[t - first]));

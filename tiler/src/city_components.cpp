@@ -45,11 +45,9 @@ Status CityImpl::index_components()
 {
     std::vector<std::size_t> node_offset(tiles_.size() + 1, 0);
     std::vector<Aggregate> nodes;
-    std::vector<std::vector<MemberInfo>> members(weld_.clusters.size());
-    for (std::size_t c = 0; c < weld_.clusters.size(); ++c)
-    {
-        members[c].resize(weld_.clusters[c].size());
-    }
+    // Parallel to cluster_members_: what each member's tile says of it.
+    std::vector<MemberInfo> members(cluster_members_.size());
+    const std::size_t cluster_count = cluster_member_offsets_.size() - 1;
     for (std::size_t t = 0; t < tiles_.size(); ++t)
     {
         Result<std::shared_ptr<const TileData>> data = tile(t);
@@ -90,15 +88,15 @@ Status CityImpl::index_components()
                 }
             }
         }
-        for (const auto& [vertex, cluster] : weld_.tile_vertices[t])
+        for (const SeamVertex& welded : d.seam)
         {
-            const std::vector<SeamMember>& list = weld_.clusters[cluster];
-            for (std::size_t m = 0; m < list.size(); ++m)
+            for (std::uint32_t m = cluster_member_offsets_[welded.cluster];
+                 m < cluster_member_offsets_[welded.cluster + 1]; ++m)
             {
-                if (list[m].tile == t && list[m].vertex == vertex)
+                if (cluster_members_[m].tile == t && cluster_members_[m].vertex == welded.vertex)
                 {
-                    members[cluster][m] =
-                        MemberInfo{vertex_component[vertex], d.vertex_mixed[vertex] != 0};
+                    members[m] = MemberInfo{vertex_component[welded.vertex],
+                                            d.vertex_mixed[welded.vertex] != 0};
                 }
             }
         }
@@ -106,17 +104,17 @@ Status CityImpl::index_components()
 
     std::vector<std::size_t> parent(nodes.size());
     std::iota(parent.begin(), parent.end(), std::size_t{0});
-    for (std::size_t c = 0; c < weld_.clusters.size(); ++c)
+    for (std::size_t c = 0; c < cluster_count; ++c)
     {
         std::size_t first = std::numeric_limits<std::size_t>::max();
-        for (std::size_t m = 0; m < members[c].size(); ++m)
+        for (std::uint32_t m = cluster_member_offsets_[c]; m < cluster_member_offsets_[c + 1]; ++m)
         {
-            if (members[c][m].component < 0)
+            if (members[m].component < 0)
             {
                 continue;
             }
-            const std::size_t node = node_offset[weld_.clusters[c][m].tile] +
-                                     static_cast<std::size_t>(members[c][m].component);
+            const std::size_t node = node_offset[cluster_members_[m].tile] +
+                                     static_cast<std::size_t>(members[m].component);
             if (first == std::numeric_limits<std::size_t>::max())
             {
                 first = node;
@@ -229,24 +227,27 @@ Status CityImpl::index_components()
             std::to_string(clutter_area_) + " m2 taken as clutter (" +
             (spec_.keep_small_components ? "kept in the tile remainders" : "dropped") + ")");
     }
-    cluster_shared_.assign(weld_.clusters.size(), 0);
-    for (std::size_t c = 0; c < weld_.clusters.size(); ++c)
+    cluster_shared_.assign(cluster_count, false);
+    for (std::size_t c = 0; c < cluster_count; ++c)
     {
         std::int32_t owner = std::numeric_limits<std::int32_t>::min();
-        for (std::size_t m = 0; m < members[c].size(); ++m)
+        for (std::uint32_t m = cluster_member_offsets_[c]; m < cluster_member_offsets_[c + 1]; ++m)
         {
-            const MemberInfo& info = members[c][m];
+            const MemberInfo& info = members[m];
             const std::int32_t o =
                 info.component < 0 ? -1
-                                   : component_building_[weld_.clusters[c][m].tile]
+                                   : component_building_[cluster_members_[m].tile]
                                                         [static_cast<std::size_t>(info.component)];
             if (info.mixed || (owner != std::numeric_limits<std::int32_t>::min() && o != owner))
             {
-                cluster_shared_[c] = 1;
+                cluster_shared_[c] = true;
             }
             owner = o;
         }
     }
+    // The members were for this pass only; what the loaders need is one bit per cluster.
+    std::vector<std::uint32_t>().swap(cluster_member_offsets_);
+    std::vector<SeamMember>().swap(cluster_members_);
     all_ = std::move(all);
     return Status::success();
 }
@@ -279,9 +280,8 @@ Result<BuildingMesh> CityImpl::load_component_building(const BuildingEntry& entr
                     bool shared = d.vertex_mixed[v] != 0;
                     if (!shared)
                     {
-                        const std::int64_t cluster = seam_cluster(weld_, t, v);
-                        shared =
-                            cluster >= 0 && cluster_shared_[static_cast<std::size_t>(cluster)] != 0;
+                        const std::int64_t cluster = seam_cluster(d.seam, v);
+                        shared = cluster >= 0 && cluster_shared_[static_cast<std::size_t>(cluster)];
                     }
                     if (shared)
                     {
@@ -323,9 +323,9 @@ Result<BuildingMesh> CityImpl::load_component_remainder(std::size_t t) const
             }
         }
     }
-    for (const auto& [vertex, cluster] : weld_.tile_vertices[t])
+    for (const SeamVertex& welded : d.seam)
     {
-        soup.lock(d.soup.points[vertex]);
+        soup.lock(d.soup.points[welded.vertex]);
     }
     return soup.finish("remainder of " + tiles_[t].name, georef_.origin, true);
 }

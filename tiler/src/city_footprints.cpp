@@ -285,9 +285,9 @@ Result<BuildingMesh> CityImpl::load_footprint_remainder(std::size_t t) const
             }
         }
     }
-    for (const auto& [vertex, cluster] : weld_.tile_vertices[t])
+    for (const SeamVertex& welded : d.seam)
     {
-        soup.lock(d.soup.points[vertex]);
+        soup.lock(d.soup.points[welded.vertex]);
     }
     return soup.finish("remainder of " + tiles_[t].name, georef_.origin, true);
 }

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <tuple>
 #include <unordered_map>
 
 namespace citylod::tiler::detail
@@ -10,211 +12,390 @@ namespace citylod::tiler::detail
 namespace
 {
 
-struct Node
-{
-    std::uint32_t tile;
-    std::uint32_t vertex;
-    Vec3d p;
-};
+// A border vertex in the sweep: tile in the high half, index in the tile's border in the low half,
+// so key order is (tile, vertex) order (borders list their vertices ascending).
+using SeamKey = std::uint64_t;
 
-struct CellKey
+SeamKey seam_key(std::size_t tile, std::size_t k)
 {
-    std::int64_t x, y, z;
-    bool operator==(const CellKey& other) const
-    {
-        return x == other.x && y == other.y && z == other.z;
-    }
-};
-
-struct CellHash
-{
-    std::size_t operator()(const CellKey& k) const
-    {
-        std::uint64_t h = static_cast<std::uint64_t>(k.x) * 0x9E3779B97F4A7C15ULL;
-        h ^= static_cast<std::uint64_t>(k.y) * 0xC2B2AE3D27D4EB4FULL + (h << 6) + (h >> 2);
-        h ^= static_cast<std::uint64_t>(k.z) * 0x165667B19E3779F9ULL + (h << 6) + (h >> 2);
-        return static_cast<std::size_t>(h);
-    }
-};
-
-std::size_t find_root(std::vector<std::size_t>& parent, std::size_t i)
-{
-    while (parent[i] != i)
-    {
-        parent[i] = parent[parent[i]];
-        i = parent[i];
-    }
-    return i;
+    return (static_cast<SeamKey>(tile) << 32) | static_cast<SeamKey>(k);
 }
 
-}  // namespace
-
-SeamWeld weld_seams(const std::vector<TileBorder>& borders, double tolerance_m)
+std::size_t seam_key_tile(SeamKey key)
 {
-    SeamWeld weld;
-    weld.tile_vertices.resize(borders.size());
-    std::vector<Node> nodes;
-    for (std::size_t t = 0; t < borders.size(); ++t)
+    return static_cast<std::size_t>(key >> 32);
+}
+
+std::size_t seam_key_index(SeamKey key)
+{
+    return static_cast<std::size_t>(key & 0xFFFFFFFFULL);
+}
+
+using SeamCell = std::tuple<std::int64_t, std::int64_t, std::int64_t>;
+
+// A held tile's border vertices on a grid of tolerance-sized cells, as one sorted array (a hash
+// map of vectors cost more than the border itself).
+struct HeldTile
+{
+    TileBorder border;
+    std::vector<std::pair<SeamCell, std::uint32_t>> cells;
+    bool retired = false;
+    std::size_t open_vertices = 0;  //!< its vertices in clusters not final yet
+    std::vector<SeamVertex> welded;
+};
+
+class SeamSweep
+{
+public:
+    SeamSweep(std::span<const Box3> boxes, double tolerance, const SeamTileSink& emit_tile,
+              const SeamClusterSink& emit_cluster)
+        : boxes_(boxes), tolerance_(tolerance), emit_tile_(emit_tile), emit_cluster_(emit_cluster)
     {
-        for (std::size_t k = 0; k < borders[t].vertices.size(); ++k)
-        {
-            nodes.push_back(Node{static_cast<std::uint32_t>(t), borders[t].vertices[k],
-                                 borders[t].positions[k]});
-        }
-    }
-    if (nodes.empty() || borders.size() < 2 || !(tolerance_m > 0.0))
-    {
-        return weld;
-    }
-    const double cell = tolerance_m;
-    const auto key_of = [&](const Vec3d& p)
-    {
-        return CellKey{static_cast<std::int64_t>(std::floor(p[0] / cell)),
-                       static_cast<std::int64_t>(std::floor(p[1] / cell)),
-                       static_cast<std::int64_t>(std::floor(p[2] / cell))};
-    };
-    std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> grid;
-    for (std::size_t i = 0; i < nodes.size(); ++i)
-    {
-        grid[key_of(nodes[i].p)].push_back(i);
     }
 
-    // For every node, its nearest node in each other tile within the tolerance (ties: lower id).
-    const double tol2 = tolerance_m * tolerance_m;
-    std::vector<std::vector<std::pair<std::uint32_t, std::size_t>>> nearest(nodes.size());
-    for (std::size_t i = 0; i < nodes.size(); ++i)
+    void enter(std::size_t tile, TileBorder border)
     {
-        const CellKey k = key_of(nodes[i].p);
-        std::vector<std::pair<std::uint32_t, std::pair<double, std::size_t>>> best;
+        retire_before(boxes_[tile][0]);
+        if (border.vertices.empty())
+        {
+            emit_tile_(tile, {});
+            return;
+        }
+        HeldTile& held = held_[tile];
+        held.border = std::move(border);
+        held.cells.reserve(held.border.positions.size());
+        for (std::size_t k = 0; k < held.border.positions.size(); ++k)
+        {
+            held.cells.push_back(
+                {cell_of(held.border.positions[k]), static_cast<std::uint32_t>(k)});
+        }
+        std::sort(held.cells.begin(), held.cells.end());
+        for (std::size_t other : active_)
+        {
+            if (reach(boxes_[other], boxes_[tile]))
+            {
+                pair(other, tile);
+            }
+        }
+        active_.push_back(tile);
+        held_vertices_ += held.border.vertices.size();
+        stats_.peak_tiles_held = std::max(stats_.peak_tiles_held, held_.size());
+        stats_.peak_vertices_held = std::max(stats_.peak_vertices_held, held_vertices_);
+    }
+
+    SeamWeldStats finish()
+    {
+        retire_before(std::numeric_limits<double>::infinity());
+        return stats_;
+    }
+
+private:
+    SeamCell cell_of(const Vec3d& p) const
+    {
+        return {static_cast<std::int64_t>(std::floor(p[0] / tolerance_)),
+                static_cast<std::int64_t>(std::floor(p[1] / tolerance_)),
+                static_cast<std::int64_t>(std::floor(p[2] / tolerance_))};
+    }
+
+    // Whether a vertex of one box can be within the tolerance of a vertex of the other.
+    bool reach(const Box3& a, const Box3& b) const
+    {
+        for (std::size_t axis = 0; axis < 3; ++axis)
+        {
+            if (a[axis] - tolerance_ > b[axis + 3] || b[axis] - tolerance_ > a[axis + 3])
+            {
+                return false;
+            }
+        }
+        return true;
+    }
+
+    bool near_box(const Vec3d& p, const Box3& box) const
+    {
+        for (std::size_t axis = 0; axis < 3; ++axis)
+        {
+            if (p[axis] < box[axis] - tolerance_ || p[axis] > box[axis + 3] + tolerance_)
+            {
+                return false;
+            }
+        }
+        return true;
+    }
+
+    // The nearest vertex of \p held within the tolerance of \p p (ties: the lower index), or -1.
+    std::int64_t nearest(const HeldTile& held, const Vec3d& p) const
+    {
+        const double tol2 = tolerance_ * tolerance_;
+        const auto [cx, cy, cz] = cell_of(p);
+        std::pair<double, std::int64_t> best{std::numeric_limits<double>::infinity(), -1};
         for (std::int64_t dz = -1; dz <= 1; ++dz)
         {
             for (std::int64_t dy = -1; dy <= 1; ++dy)
             {
                 for (std::int64_t dx = -1; dx <= 1; ++dx)
                 {
-                    auto found = grid.find(CellKey{k.x + dx, k.y + dy, k.z + dz});
-                    if (found == grid.end())
+                    const SeamCell cell{cx + dx, cy + dy, cz + dz};
+                    auto it = std::lower_bound(held.cells.begin(), held.cells.end(),
+                                               std::pair<SeamCell, std::uint32_t>{cell, 0});
+                    for (; it != held.cells.end() && it->first == cell; ++it)
                     {
-                        continue;
-                    }
-                    for (std::size_t j : found->second)
-                    {
-                        if (nodes[j].tile == nodes[i].tile)
+                        const double d2 = (held.border.positions[it->second] - p).sqrnorm();
+                        if (d2 <= tol2)
                         {
-                            continue;
-                        }
-                        const double d2 = (nodes[j].p - nodes[i].p).sqrnorm();
-                        if (d2 > tol2)
-                        {
-                            continue;
-                        }
-                        auto slot =
-                            std::find_if(best.begin(), best.end(),
-                                         [&](const auto& b) { return b.first == nodes[j].tile; });
-                        const std::pair<double, std::size_t> candidate{d2, j};
-                        if (slot == best.end())
-                        {
-                            best.push_back({nodes[j].tile, candidate});
-                        }
-                        else if (candidate < slot->second)
-                        {
-                            slot->second = candidate;
+                            best = std::min(best, std::pair<double, std::int64_t>{d2, it->second});
                         }
                     }
                 }
             }
         }
-        for (const auto& b : best)
-        {
-            nearest[i].push_back({b.first, b.second.second});
-        }
+        return best.second;
     }
 
-    std::vector<std::size_t> parent(nodes.size());
-    std::iota(parent.begin(), parent.end(), std::size_t{0});
-    for (std::size_t i = 0; i < nodes.size(); ++i)
+    // Mutually nearest vertices of two tiles join one cluster.
+    void pair(std::size_t a, std::size_t b)
     {
-        for (const auto& [tile, j] : nearest[i])
+        const HeldTile& ta = held_.at(a);
+        const HeldTile& tb = held_.at(b);
+        std::vector<std::int64_t> b_nearest_in_a(tb.border.positions.size(), -1);
+        for (std::size_t j = 0; j < tb.border.positions.size(); ++j)
         {
-            const auto back = std::find_if(nearest[j].begin(), nearest[j].end(),
-                                           [&](const auto& b) { return b.first == nodes[i].tile; });
-            if (back != nearest[j].end() && back->second == i)
+            if (near_box(tb.border.positions[j], boxes_[a]))
             {
-                const std::size_t a = find_root(parent, i);
-                const std::size_t b = find_root(parent, j);
-                if (a != b)
-                {
-                    parent[std::max(a, b)] = std::min(a, b);
-                }
+                b_nearest_in_a[j] = nearest(ta, tb.border.positions[j]);
+            }
+        }
+        for (std::size_t i = 0; i < ta.border.positions.size(); ++i)
+        {
+            if (!near_box(ta.border.positions[i], boxes_[b]))
+            {
+                continue;
+            }
+            const std::int64_t j = nearest(tb, ta.border.positions[i]);
+            if (j < 0)
+            {
+                continue;
+            }
+            if (b_nearest_in_a[static_cast<std::size_t>(j)] == static_cast<std::int64_t>(i))
+            {
+                unite(seam_key(a, i), seam_key(b, static_cast<std::size_t>(j)));
             }
         }
     }
 
-    std::vector<std::vector<std::size_t>> groups;
-    std::unordered_map<std::size_t, std::size_t> group_of_root;
-    for (std::size_t i = 0; i < nodes.size(); ++i)
+    SeamKey find(SeamKey key)
     {
-        const std::size_t root = find_root(parent, i);
-        auto [it, inserted] = group_of_root.try_emplace(root, groups.size());
-        if (inserted)
+        auto it = parent_.find(key);
+        if (it == parent_.end())
         {
-            groups.emplace_back();
+            return key;
         }
-        groups[it->second].push_back(i);
+        SeamKey root = key;
+        while (true)
+        {
+            const SeamKey up = parent_.at(root);
+            if (up == root)
+            {
+                break;
+            }
+            root = up;
+        }
+        while (key != root)
+        {
+            SeamKey& up = parent_.at(key);
+            key = up;
+            up = root;
+        }
+        return root;
     }
-    for (std::vector<std::size_t>& group : groups)
+
+    void join_cluster(SeamKey key)
     {
-        if (group.size() < 2)
+        if (parent_.emplace(key, key).second)
         {
-            continue;
+            ++held_.at(seam_key_tile(key)).open_vertices;
+            members_[key] = {key};
         }
-        // Nodes are in (tile, vertex) order already: borders are per tile, vertices sorted.
-        bool same_tile_twice = false;
-        for (std::size_t k = 1; k < group.size(); ++k)
+    }
+
+    void unite(SeamKey a, SeamKey b)
+    {
+        join_cluster(a);
+        join_cluster(b);
+        const SeamKey ra = find(a);
+        const SeamKey rb = find(b);
+        if (ra == rb)
         {
-            same_tile_twice = same_tile_twice || nodes[group[k]].tile == nodes[group[k - 1]].tile;
+            return;
+        }
+        const SeamKey root = std::min(ra, rb);
+        const SeamKey other = std::max(ra, rb);
+        parent_[other] = root;
+        std::vector<SeamKey>& into = members_.at(root);
+        std::vector<SeamKey>& from = members_.at(other);
+        into.insert(into.end(), from.begin(), from.end());
+        members_.erase(other);
+    }
+
+    // Active tiles that no tile from \p x on can reach leave the sweep; the clusters all of whose
+    // tiles have left are final.
+    void retire_before(double x)
+    {
+        std::vector<std::size_t> leaving;
+        std::erase_if(active_,
+                      [&](std::size_t tile)
+                      {
+                          const bool leaves = boxes_[tile][3] + tolerance_ < x;
+                          if (leaves)
+                          {
+                              leaving.push_back(tile);
+                          }
+                          return leaves;
+                      });
+        for (std::size_t tile : leaving)
+        {
+            held_.at(tile).retired = true;
+        }
+        std::vector<std::size_t> flush;
+        for (std::size_t tile : leaving)
+        {
+            HeldTile& held = held_.at(tile);
+            std::vector<SeamKey> roots;
+            for (std::size_t k = 0; k < held.border.vertices.size() && held.open_vertices > 0; ++k)
+            {
+                const SeamKey key = seam_key(tile, k);
+                if (parent_.count(key) != 0)
+                {
+                    roots.push_back(find(key));
+                }
+            }
+            std::sort(roots.begin(), roots.end());
+            roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
+            for (SeamKey root : roots)
+            {
+                finish_cluster(root, flush);
+            }
+            flush.push_back(tile);
+        }
+        // In tile order within one step, so the sinks see the same sequence on every run.
+        std::sort(flush.begin(), flush.end());
+        flush.erase(std::unique(flush.begin(), flush.end()), flush.end());
+        for (std::size_t tile : flush)
+        {
+            auto it = held_.find(tile);
+            if (it != held_.end() && it->second.retired && it->second.open_vertices == 0)
+            {
+                std::sort(it->second.welded.begin(), it->second.welded.end(),
+                          [](const SeamVertex& p, const SeamVertex& q)
+                          { return p.vertex < q.vertex; });
+                held_vertices_ -= it->second.border.vertices.size();
+                emit_tile_(tile, std::move(it->second.welded));
+                held_.erase(it);
+            }
+        }
+    }
+
+    void finish_cluster(SeamKey root, std::vector<std::size_t>& flush)
+    {
+        std::vector<SeamKey> members = std::move(members_.at(root));
+        for (SeamKey key : members)
+        {
+            if (!held_.at(seam_key_tile(key)).retired)
+            {
+                members_.at(root) = std::move(members);
+                return;
+            }
+        }
+        members_.erase(root);
+        std::sort(members.begin(), members.end());
+        bool same_tile_twice = false;
+        for (std::size_t m = 1; m < members.size(); ++m)
+        {
+            same_tile_twice =
+                same_tile_twice || seam_key_tile(members[m]) == seam_key_tile(members[m - 1]);
         }
         if (same_tile_twice)
         {
-            ++weld.ambiguous_clusters;
-            continue;
+            ++stats_.ambiguous_clusters;
         }
-        Vec3d sum(0.0, 0.0, 0.0);
-        std::vector<SeamMember> members;
-        for (std::size_t i : group)
+        else
         {
-            sum += nodes[i].p;
-            members.push_back(SeamMember{nodes[i].tile, nodes[i].vertex});
+            const auto cluster = static_cast<std::uint32_t>(stats_.clusters++);
+            Vec3d sum(0.0, 0.0, 0.0);
+            std::vector<SeamMember> listed;
+            listed.reserve(members.size());
+            for (SeamKey key : members)
+            {
+                const HeldTile& held = held_.at(seam_key_tile(key));
+                sum += held.border.positions[seam_key_index(key)];
+                listed.push_back(SeamMember{static_cast<std::uint32_t>(seam_key_tile(key)),
+                                            held.border.vertices[seam_key_index(key)]});
+            }
+            const Vec3d position = sum / static_cast<double>(members.size());
+            for (const SeamMember& member : listed)
+            {
+                held_.at(member.tile).welded.push_back({member.vertex, cluster, position});
+            }
+            if (emit_cluster_)
+            {
+                emit_cluster_(cluster, listed);
+            }
         }
-        const auto cluster = static_cast<std::uint32_t>(weld.clusters.size());
-        weld.clusters.push_back(std::move(members));
-        weld.positions.push_back(sum / static_cast<double>(group.size()));
-        for (std::size_t i : group)
+        for (SeamKey key : members)
         {
-            weld.tile_vertices[nodes[i].tile].push_back({nodes[i].vertex, cluster});
+            parent_.erase(key);
+            --held_.at(seam_key_tile(key)).open_vertices;
+            flush.push_back(seam_key_tile(key));
         }
     }
-    // Kept for the city's life, one entry per border vertex of every tile: no growth slack.
-    weld.clusters.shrink_to_fit();
-    weld.positions.shrink_to_fit();
-    for (auto& list : weld.tile_vertices)
+
+    std::span<const Box3> boxes_;
+    double tolerance_;
+    const SeamTileSink& emit_tile_;
+    const SeamClusterSink& emit_cluster_;
+    SeamWeldStats stats_;
+    std::unordered_map<std::size_t, HeldTile> held_;
+    std::size_t held_vertices_ = 0;
+    std::vector<std::size_t> active_;  //!< held tiles a later tile may still reach
+    // Union-find over the vertices in clusters not final yet (singletons are not stored).
+    std::unordered_map<SeamKey, SeamKey> parent_;
+    std::unordered_map<SeamKey, std::vector<SeamKey>> members_;  //!< per root
+};
+
+}  // namespace
+
+SeamWeldStats weld_seams(std::span<const Box3> boxes, double tolerance_m, const BorderReader& read,
+                         const SeamTileSink& emit_tile, const SeamClusterSink& emit_cluster)
+{
+    std::vector<std::size_t> order(boxes.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    if (!(tolerance_m > 0.0) || boxes.size() < 2)
     {
-        std::sort(list.begin(), list.end());
-        list.shrink_to_fit();
+        for (std::size_t tile : order)
+        {
+            emit_tile(tile, {});
+        }
+        return {};
     }
-    return weld;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return boxes[a][0] < boxes[b][0]; });
+    SeamSweep sweep(boxes, tolerance_m, emit_tile, emit_cluster);
+    for (std::size_t tile : order)
+    {
+        sweep.enter(tile, box_is_empty(boxes[tile]) ? TileBorder{} : read(tile));
+    }
+    return sweep.finish();
 }
 
-std::int64_t seam_cluster(const SeamWeld& weld, std::uint32_t tile, std::uint32_t vertex)
+std::int64_t seam_cluster(std::span<const SeamVertex> seam, std::uint32_t vertex)
 {
-    const auto& list = weld.tile_vertices[tile];
-    const auto found = std::lower_bound(list.begin(), list.end(),
-                                        std::pair<std::uint32_t, std::uint32_t>{vertex, 0});
-    if (found == list.end() || found->first != vertex)
+    const auto found =
+        std::lower_bound(seam.begin(), seam.end(), vertex,
+                         [](const SeamVertex& s, std::uint32_t v) { return s.vertex < v; });
+    if (found == seam.end() || found->vertex != vertex)
     {
         return -1;
     }
-    return static_cast<std::int64_t>(found->second);
+    return static_cast<std::int64_t>(found->cluster);
 }
 
 }  // namespace citylod::tiler::detail

@@ -7,6 +7,7 @@
 #include <string>
 #include <sys/statvfs.h>
 #include <system_error>
+#include <type_traits>
 #include <unistd.h>
 
 namespace citylod::tiler::detail
@@ -87,6 +88,9 @@ std::uint64_t bytes_of(const std::vector<T>& values)
 {
     return values.size() * sizeof(T);
 }
+
+static_assert(std::is_trivially_copyable_v<SeamVertex> && sizeof(SeamVertex) == 32,
+              "seam vertices go to the scratch file as bytes");
 
 }  // namespace
 
@@ -224,6 +228,113 @@ std::optional<TriangleGrid> TileSpill::get_grid(std::size_t tile) const
         return std::nullopt;
     }
     return grid;
+}
+
+std::optional<std::uint64_t> TileSpill::append(
+    std::initializer_list<std::pair<const void*, std::size_t>> parts)
+{
+    std::uint64_t total = 0;
+    for (const auto& part : parts)
+    {
+        total += part.second;
+    }
+    if (fd_ < 0 || !leaves_room(fd_, total))
+    {
+        return std::nullopt;
+    }
+    const std::uint64_t start = end_;
+    std::uint64_t at = start;
+    for (const auto& [data, size] : parts)
+    {
+        if (!write_all(fd_, data, size, at))
+        {
+            return std::nullopt;
+        }
+        at += size;
+    }
+    end_ = at;
+    return start;
+}
+
+bool TileSpill::put_border(std::size_t tile, const TileBorder& border)
+{
+    std::lock_guard lock(mutex_);
+    if (tile >= records_.size() || border.vertices.size() != border.positions.size())
+    {
+        return false;
+    }
+    const auto at = append({{border.vertices.data(), bytes_of(border.vertices)},
+                            {border.positions.data(), bytes_of(border.positions)}});
+    if (!at)
+    {
+        return false;
+    }
+    Record& record = records_[tile];
+    record.has_border = true;
+    record.border_offset = *at;
+    record.border_vertices = border.vertices.size();
+    return true;
+}
+
+std::optional<TileBorder> TileSpill::get_border(std::size_t tile) const
+{
+    Record record;
+    {
+        std::lock_guard lock(mutex_);
+        if (fd_ < 0 || tile >= records_.size() || !records_[tile].has_border)
+        {
+            return std::nullopt;
+        }
+        record = records_[tile];
+    }
+    TileBorder border;
+    border.vertices.resize(record.border_vertices);
+    border.positions.resize(record.border_vertices);
+    if (!read_all(fd_, border.vertices.data(), bytes_of(border.vertices), record.border_offset) ||
+        !read_all(fd_, border.positions.data(), bytes_of(border.positions),
+                  record.border_offset + bytes_of(border.vertices)))
+    {
+        return std::nullopt;
+    }
+    return border;
+}
+
+bool TileSpill::put_seam(std::size_t tile, const std::vector<SeamVertex>& seam)
+{
+    std::lock_guard lock(mutex_);
+    if (tile >= records_.size())
+    {
+        return false;
+    }
+    const auto at = append({{seam.data(), bytes_of(seam)}});
+    if (!at)
+    {
+        return false;
+    }
+    Record& record = records_[tile];
+    record.has_seam = true;
+    record.seam_offset = *at;
+    record.seam_vertices = seam.size();
+    return true;
+}
+
+std::optional<std::vector<SeamVertex>> TileSpill::get_seam(std::size_t tile) const
+{
+    Record record;
+    {
+        std::lock_guard lock(mutex_);
+        if (fd_ < 0 || tile >= records_.size() || !records_[tile].has_seam)
+        {
+            return std::nullopt;
+        }
+        record = records_[tile];
+    }
+    std::vector<SeamVertex> seam(record.seam_vertices);
+    if (!read_all(fd_, seam.data(), bytes_of(seam), record.seam_offset))
+    {
+        return std::nullopt;
+    }
+    return seam;
 }
 
 }  // namespace citylod::tiler::detail

@@ -113,6 +113,9 @@ Scene make_scene(double wall_noise_m)
         FootprintFeature{"f-bowtie", Polygon2{{50, 5}, {58, 12}, {58, 5}, {50, 12}}, {}, "bowtie"});
     scene.footprints.push_back(
         FootprintFeature{"g-far", testing::rectangle(300, 300, 310, 310), {}, "far"});
+    // A ring of one point repeated (in any CRS): MakeValid leaves no polygon.
+    scene.footprints.push_back(
+        FootprintFeature{"h-point", Polygon2{{60, 5}, {60, 5}, {60, 5}, {60, 5}}, {}, "point"});
     return scene;
 }
 
@@ -333,7 +336,8 @@ TEST(CityFootprints, EveryFootprintGetsExactlyItsBuilding)
     const double truth = testing::soup_area(fixture.scene.surface);
     EXPECT_NEAR(area, truth, 1e-9 * truth);
 
-    // The bow tie was made valid, the far footprint skipped: both reported.
+    // The bow tie was made valid, the far footprint and the one-point ring skipped: all reported,
+    // the ring as a footprint that could not be made valid.
     std::string warnings;
     for (const std::string& w : result.city->warnings())
     {
@@ -341,6 +345,13 @@ TEST(CityFootprints, EveryFootprintGetsExactlyItsBuilding)
     }
     EXPECT_NE(warnings.find("made valid"), std::string::npos) << warnings;
     EXPECT_NE(warnings.find("g-far"), std::string::npos) << warnings;
+    EXPECT_NE(warnings.find("(id h-point): invalid polygon that cannot be made valid, skipped"),
+              std::string::npos)
+        << warnings;
+    for (const BuildingRef& ref : result.city->buildings())
+    {
+        EXPECT_NE(ref.id, "h-point");
+    }
 }
 
 TEST(CityFootprints, ClippedWallsAndTheTilingDoNotChangeTheBuildings)

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,8 @@ struct TileData
     std::vector<char> vertex_mixed;
     // footprints: the triangles on an xy grid.
     TriangleGrid grid;
+    //! Its welded border vertices (positions already applied to the soup), sorted by vertex.
+    std::vector<SeamVertex> seam;
 
     [[nodiscard]] std::size_t bytes() const;
 };
@@ -69,7 +72,9 @@ private:
     [[nodiscard]] std::string owner_tile(double x, double y) const;
     [[nodiscard]] Result<std::shared_ptr<const TileData>> decode(std::size_t tile) const;
     void derive(TileData& data) const;
-    void apply_weld(std::size_t tile, TileSoup& soup) const;
+    Status weld(std::vector<std::optional<TileBorder>>& unspilled_borders);
+    [[nodiscard]] Result<std::vector<SeamVertex>> seam_of(std::size_t tile) const;
+    [[nodiscard]] Status apply_weld(std::size_t tile, TileData& data) const;
 
     [[nodiscard]] Result<BuildingMesh> load_component_building(const BuildingEntry& entry) const;
     [[nodiscard]] Result<BuildingMesh> load_footprint_building(const BuildingEntry& entry,
@@ -87,7 +92,13 @@ private:
     std::vector<BuildingRef> listed_;
     std::vector<std::string> warnings_;
     double weld_tolerance_ = 0.0;
-    SeamWeld weld_;
+    SeamWeldStats weld_stats_;
+    //! Welded border vertices of the tiles the scratch file could not take (usually none).
+    std::vector<std::vector<SeamVertex>> unspilled_seams_;
+    std::vector<char> seam_spilled_;
+    // components, while indexing only: the weld's clusters' members (CSR by cluster).
+    std::vector<std::uint32_t> cluster_member_offsets_;
+    std::vector<SeamMember> cluster_members_;
     TerrainGrid terrain_;
     std::unique_ptr<TileCache<TileData>> cache_;
     //! Every tile as read by the open pass (unwelded): what a cache miss reads back.
@@ -97,7 +108,7 @@ private:
     // components: per tile, per tile component: the building (index in all_), or -1 (clutter).
     std::vector<std::vector<std::int32_t>> component_building_;
     //! components: per seam cluster, whether it joins faces of different owners.
-    std::vector<char> cluster_shared_;
+    std::vector<bool> cluster_shared_;
     // footprints
     std::vector<Footprint> footprints_;  //!< parallel to all_
     CellIndex cells_;

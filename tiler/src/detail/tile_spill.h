@@ -6,10 +6,12 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <mutex>
 #include <optional>
 #include <vector>
 
+#include "seam_weld.h"
 #include "tile_soup.h"
 
 namespace citylod::tiler::detail
@@ -44,6 +46,15 @@ public:
     //! The grid put for \p tile, bit for bit; empty when none was put or the read failed.
     [[nodiscard]] std::optional<TriangleGrid> get_grid(std::size_t tile) const;
 
+    //! Keeps tile \p tile's border vertices from the open pass to the seam weld; false when the
+    //! write fails (the caller keeps them then).
+    bool put_border(std::size_t tile, const TileBorder& border);
+    [[nodiscard]] std::optional<TileBorder> get_border(std::size_t tile) const;
+
+    //! Keeps tile \p tile's welded border vertices for the run; false when the write fails.
+    bool put_seam(std::size_t tile, const std::vector<SeamVertex>& seam);
+    [[nodiscard]] std::optional<std::vector<SeamVertex>> get_seam(std::size_t tile) const;
+
 private:
     struct Record
     {
@@ -63,7 +74,18 @@ private:
         double grid_cell = 1.0;
         int grid_nx = 0;
         int grid_ny = 0;
+        // The border (vertices, then positions) and the welded border, once put.
+        bool has_border = false;
+        std::uint64_t border_offset = 0;
+        std::uint64_t border_vertices = 0;
+        bool has_seam = false;
+        std::uint64_t seam_offset = 0;
+        std::uint64_t seam_vertices = 0;
     };
+
+    //! Appends \p sizes[k] bytes from \p parts[k] at the end of the file; the offset, or empty.
+    [[nodiscard]] std::optional<std::uint64_t> append(
+        std::initializer_list<std::pair<const void*, std::size_t>> parts);
 
     int fd_ = -1;
     std::uint64_t end_ = 0;
