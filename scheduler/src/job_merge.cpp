@@ -255,8 +255,8 @@ Result<JobMergeSummary> merge_jobs(const config::RunConfig& config, const tiler:
                 }
                 if (!std::filesystem::is_regular_file(job.folder / file, error))
                 {
-                    return job_error(job.folder.string(),
-                                     "building '" + id + "': " + file + " is missing");
+                    return job_error(where, "building '" + id + "': " +
+                                                (job.folder / file).string() + " is missing");
                 }
                 placements.push_back({job.folder / file, file});
             }
@@ -283,11 +283,13 @@ Result<JobMergeSummary> merge_jobs(const config::RunConfig& config, const tiler:
 
     // The manifests are united before the first write: a refusal leaves no half-merged folder.
     std::vector<std::string> texts;
+    std::vector<std::string> names;
     for (Job& job : jobs)
     {
         texts.push_back(std::move(job.text));
+        names.push_back(job.manifest_name);
     }
-    auto united = merge_manifests(texts);
+    auto united = merge_manifests(texts, names);
     if (!united)
     {
         return united.status;

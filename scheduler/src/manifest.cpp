@@ -104,15 +104,17 @@ Result<std::string> without_timing(std::string_view manifest_json)
     return detail::dump_manifest(document);
 }
 
-Result<std::string> merge_manifests(std::span<const std::string> manifests)
+Result<std::string> merge_manifests(std::span<const std::string> manifests,
+                                    std::span<const std::string> names)
 {
     if (manifests.empty())
     {
         return Status::error(Errc::bad_params, "merge: no manifest given");
     }
     nlohmann::ordered_json header;
-    std::map<std::string, nlohmann::ordered_json> buildings;
-    std::map<std::string, nlohmann::ordered_json> tiles;
+    // Each entry with the manifest it came from first, so a conflict names both.
+    std::map<std::string, std::pair<nlohmann::ordered_json, std::size_t>> buildings;
+    std::map<std::string, std::pair<nlohmann::ordered_json, std::size_t>> tiles;
     double seconds = 0.0;
     const auto same_apart_from_timing = [](nlohmann::ordered_json a, nlohmann::ordered_json b)
     {
@@ -120,10 +122,12 @@ Result<std::string> merge_manifests(std::span<const std::string> manifests)
         detail::strip_timing(b);
         return a == b;
     };
+    const auto name_of = [&](std::size_t k)
+    { return k < names.size() ? names[k] : "manifest " + std::to_string(k + 1); };
     for (std::size_t i = 0; i < manifests.size(); ++i)
     {
         auto document = nlohmann::ordered_json::parse(manifests[i], nullptr, false);
-        const std::string name = "manifest " + std::to_string(i + 1);
+        const std::string name = name_of(i);
         if (document.is_discarded() || !document.is_object() ||
             document.value("format", "") != std::string(kManifestFormat) ||
             !document.contains("buildings") || !document["buildings"].is_array())
@@ -141,30 +145,53 @@ Result<std::string> merge_manifests(std::span<const std::string> manifests)
                                      header["run_id"].dump() +
                                      " (not a job of the same city and parameters)");
         }
-        for (auto& building : document["buildings"])
+        const auto key_of = [&](const nlohmann::ordered_json& entry, const char* key,
+                                const std::string& where) -> Result<std::string>
         {
-            const std::string id = building["id"].get<std::string>();
-            auto [it, added] = buildings.emplace(id, building);
-            if (!added && !same_apart_from_timing(it->second, building))
+            if (!entry.is_object() || !entry.contains(key) || !entry[key].is_string())
             {
-                return Status::error(Errc::bad_params,
-                                     name + ": building '" + id + "' differs from another job's");
+                return Status::error(Errc::parse_error,
+                                     name + ": " + where + "/" + key + ": missing or not a string");
+            }
+            return entry[key].get<std::string>();
+        };
+        for (std::size_t b = 0; b < document["buildings"].size(); ++b)
+        {
+            const auto& building = document["buildings"][b];
+            auto id = key_of(building, "id", "/buildings/" + std::to_string(b));
+            if (!id)
+            {
+                return id.status;
+            }
+            auto [it, added] = buildings.try_emplace(*id, building, i);
+            if (!added && !same_apart_from_timing(it->second.first, building))
+            {
+                return Status::error(Errc::bad_params, name + ": building '" + *id +
+                                                           "' differs from the one in " +
+                                                           name_of(it->second.second));
             }
         }
         if (document.contains("tiles") && document["tiles"].is_array())
         {
-            for (auto& tile : document["tiles"])
+            for (std::size_t t = 0; t < document["tiles"].size(); ++t)
             {
-                const std::string tile_name = tile["name"].get<std::string>();
-                auto [it, added] = tiles.emplace(tile_name, tile);
-                if (!added && !same_apart_from_timing(it->second, tile))
+                const auto& tile = document["tiles"][t];
+                auto tile_name = key_of(tile, "name", "/tiles/" + std::to_string(t));
+                if (!tile_name)
                 {
-                    return Status::error(Errc::bad_params, name + ": tile '" + tile_name +
-                                                               "' differs from another job's");
+                    return tile_name.status;
+                }
+                auto [it, added] = tiles.try_emplace(*tile_name, tile, i);
+                if (!added && !same_apart_from_timing(it->second.first, tile))
+                {
+                    return Status::error(Errc::bad_params, name + ": tile '" + *tile_name +
+                                                               "' differs from the one in " +
+                                                               name_of(it->second.second));
                 }
             }
         }
-        if (document.contains("timing") && document["timing"].contains("total_s"))
+        if (document.contains("timing") && document["timing"].is_object() &&
+            document["timing"].contains("total_s") && document["timing"]["total_s"].is_number())
         {
             seconds += document["timing"]["total_s"].get<double>();
         }
@@ -172,12 +199,12 @@ Result<std::string> merge_manifests(std::span<const std::string> manifests)
     std::vector<nlohmann::ordered_json> building_list;
     for (auto& [id, building] : buildings)
     {
-        building_list.push_back(std::move(building));
+        building_list.push_back(std::move(building.first));
     }
     std::vector<nlohmann::ordered_json> tile_list;
     for (auto& [name, tile] : tiles)
     {
-        tile_list.push_back(std::move(tile));
+        tile_list.push_back(std::move(tile.first));
     }
     const nlohmann::ordered_json timing = {{"total_s", seconds}};
     return detail::dump_manifest(

@@ -158,6 +158,7 @@ Result<MergeSummary> merge_shards(const config::RunConfig& config, const tiler::
     const std::filesystem::path out_dir = config.resolve(config.output.folder);
     MergeSummary summary;
     std::vector<std::string> records;
+    std::vector<std::string> names;
     for (int index = 0; index < plan.shards; ++index)
     {
         Record record = read_record(plan, out_dir, index);
@@ -168,13 +169,14 @@ Result<MergeSummary> merge_shards(const config::RunConfig& config, const tiler::
         else
         {
             records.push_back(std::move(record.text));
+            names.push_back((out_dir / shard_record_name(index, plan.shards)).string());
         }
     }
     if (!summary.incomplete.empty())
     {
         return summary;
     }
-    auto merged = merge_manifests(records);
+    auto merged = merge_manifests(records, names);
     if (!merged)
     {
         return merged.status;

@@ -346,6 +346,23 @@ TEST(Run, JobsOverDisjointBuildingsMergeIntoTheWholeRunsManifest)
     parts.push_back(testing::read_text(dir / "other" / "manifest.json"));
     const auto refused = merge_manifests(parts);
     EXPECT_EQ(refused.status.code, Errc::bad_params);
+    EXPECT_EQ(refused.status.detail.rfind("manifest 3: run id ", 0), 0U) << refused.status.detail;
+
+    // Named manifests: a conflict names both, a malformed entry its JSON path.
+    auto changed = nlohmann::ordered_json::parse(parts[0]);
+    const std::string id = changed["buildings"][0]["id"].get<std::string>();
+    changed["buildings"][0]["lods"][0]["vertices"] = 1;
+    const std::vector<std::string> names{"a/manifest.json", "b/manifest.json"};
+    const std::vector<std::string> conflicting{parts[0], changed.dump()};
+    const auto conflict = merge_manifests(conflicting, names);
+    EXPECT_EQ(conflict.status.code, Errc::bad_params);
+    EXPECT_EQ(conflict.status.detail,
+              "b/manifest.json: building '" + id + "' differs from the one in a/manifest.json");
+    changed["buildings"][0].erase("id");
+    const std::vector<std::string> malformed{parts[0], changed.dump()};
+    const auto no_id = merge_manifests(malformed, names);
+    EXPECT_EQ(no_id.status.code, Errc::parse_error);
+    EXPECT_EQ(no_id.status.detail, "b/manifest.json: /buildings/0/id: missing or not a string");
 }
 
 TEST(Run, GeoreferencedBuildingsGetWgs84Boxes)

@@ -25,7 +25,9 @@ inline constexpr int kManifestVersion = 1;
 //! sorted, the summary recomputed, job timings summed. A building or tile in several jobs must be
 //! identical there apart from its timing. The result is byte-identical to the manifest of one job
 //! over the union (apart from top-level timing).
+//! \p names (one per manifest, e.g. its file) name them in the messages; else "manifest k".
 //! \return parse_error (not a manifest), bad_params (different run ids, conflicting entries).
-[[nodiscard]] Result<std::string> merge_manifests(std::span<const std::string> manifests);
+[[nodiscard]] Result<std::string> merge_manifests(std::span<const std::string> manifests,
+                                                  std::span<const std::string> names = {});
 
 }  // namespace citylod::scheduler
