@@ -3,10 +3,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include "citylod/tiler/city.h"
 
@@ -183,12 +186,10 @@ TEST(CityComponents, ApproximateSeamsAreWeldedWithinTheDerivedTolerance)
     EXPECT_GT((*unwelded)->buildings().size(), 4U);
 }
 
-TEST(CityComponents, GroundSplitSeparatesBuildingsJoinedByTheTerrain)
+// Ground on the same lattice as the walls (0.5 m) with holes under the buildings, so walls meet it
+// edge to edge: the whole city is one surface until the ground is split off. \return its area.
+double add_ground_around_buildings(TriList& city)
 {
-    testing::ScratchDir dir;
-    TriList city = straddling_city();
-    // Ground on the same lattice as the walls (0.5 m) with holes under the buildings, so walls
-    // meet it edge to edge: the whole city is one surface until the ground is split off.
     const std::vector<std::array<double, 4>> holes{
         {3, 23, 9, 29}, {14, 3, 26, 11}, {35, 3, 67, 11}, {13, 33, 27, 47}};
     double ground = 0.0;
@@ -208,6 +209,14 @@ TEST(CityComponents, GroundSplitSeparatesBuildingsJoinedByTheTerrain)
             }
         }
     }
+    return ground;
+}
+
+TEST(CityComponents, GroundSplitSeparatesBuildingsJoinedByTheTerrain)
+{
+    testing::ScratchDir dir;
+    TriList city = straddling_city();
+    const double ground = add_ground_around_buildings(city);
     (void)testing::write_tiles(city, dir.path(), {});
     testing::write_metadata(dir.path(), "EPSG:7415", &testing::kDelftOrigin);
 
@@ -238,6 +247,68 @@ TEST(CityComponents, GroundSplitSeparatesBuildingsJoinedByTheTerrain)
     const double truth = testing::soup_area(city);
     EXPECT_NEAR(buildings + remainder, truth, 1e-9 * truth);
     EXPECT_NEAR(remainder, ground, 1e-6);
+}
+
+// TMPDIR pointed at a missing folder for its life: no scratch file can be made.
+class NoScratchFile
+{
+public:
+    explicit NoScratchFile(const std::filesystem::path& missing)
+    {
+        const char* current = std::getenv("TMPDIR");
+        saved_ = current != nullptr ? std::optional<std::string>(current) : std::nullopt;
+        ::setenv("TMPDIR", missing.c_str(), 1);
+    }
+    ~NoScratchFile()
+    {
+        if (saved_)
+        {
+            ::setenv("TMPDIR", saved_->c_str(), 1);
+        }
+        else
+        {
+            ::unsetenv("TMPDIR");
+        }
+    }
+    NoScratchFile(const NoScratchFile&) = delete;
+    NoScratchFile& operator=(const NoScratchFile&) = delete;
+
+private:
+    std::optional<std::string> saved_;
+};
+
+// The welded borders go through the scratch file (or stay in memory without one) and come back
+// with their tiles: the buildings, remainders and locks must not depend on that, on the cache or
+// on the threads opening the city.
+TEST(CityComponents, ThreadsCacheAndScratchFileDoNotChangeTheCity)
+{
+    testing::ScratchDir dir;
+    TriList city = straddling_city();
+    (void)add_ground_around_buildings(city);
+    (void)testing::write_tiles(city, dir.path(), {});
+    testing::write_metadata(dir.path(), "EPSG:7415", &testing::kDelftOrigin);
+    CityInputSpec spec = spec_for(dir.path());
+    spec.split_ground = true;
+    const auto open_on = [&](int threads, std::size_t cache_bytes)
+    {
+        spec.tile_cache_bytes = cache_bytes;
+        std::optional<Result<std::shared_ptr<const City>>> opened;
+        tbb::task_arena(threads).execute([&] { opened.emplace(City::open(spec)); });
+        EXPECT_TRUE(*opened) << opened->status.detail;
+        return std::move(*opened);
+    };
+    const auto reference = open_on(1, std::size_t{64} << 20U);
+    const auto two_threads_no_cache = open_on(2, 1);
+    ASSERT_TRUE(reference && two_threads_no_cache);
+    ASSERT_EQ((*reference)->buildings().size(), 4U);
+    testing::expect_same_city(**reference, **two_threads_no_cache);
+    std::optional<Result<std::shared_ptr<const City>>> in_memory;
+    {
+        NoScratchFile no_scratch(dir.path() / "no such folder");
+        in_memory.emplace(open_on(2, 1));
+    }
+    ASSERT_TRUE(*in_memory);
+    testing::expect_same_city(**reference, ***in_memory);
 }
 
 TEST(CityComponents, PerTileJobsListEachBuildingExactlyOnce)

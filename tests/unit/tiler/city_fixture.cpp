@@ -12,6 +12,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <gtest/gtest.h>
+
 #include "citylod/core/polygon.h"
 #include "citylod/tiler/components.h"
 
@@ -496,6 +498,39 @@ ScratchDir::~ScratchDir()
 {
     std::error_code ignored;
     fs::remove_all(path_, ignored);
+}
+
+void expect_same_city(const City& cached, const City& reread)
+{
+    ASSERT_EQ(cached.buildings().size(), reread.buildings().size());
+    for (std::size_t i = 0; i < cached.buildings().size(); ++i)
+    {
+        EXPECT_EQ(cached.buildings()[i].bbox, reread.buildings()[i].bbox);
+        EXPECT_EQ(cached.buildings()[i].face_estimate, reread.buildings()[i].face_estimate);
+        Result<BuildingMesh> a = cached.load_building(i);
+        Result<BuildingMesh> b = reread.load_building(i);
+        ASSERT_TRUE(a && b);
+        ASSERT_EQ(a->mesh.n_vertices(), b->mesh.n_vertices());
+        ASSERT_EQ(a->mesh.n_faces(), b->mesh.n_faces());
+        EXPECT_EQ(a->locked_vertices, b->locked_vertices);
+        for (auto v : a->mesh.vertices())
+        {
+            EXPECT_EQ(a->mesh.point(v), b->mesh.point(v)) << "building " << i;
+        }
+    }
+    for (std::size_t t = 0; t < cached.tiles().size(); ++t)
+    {
+        Result<BuildingMesh> a = cached.load_remainder(t);
+        Result<BuildingMesh> b = reread.load_remainder(t);
+        ASSERT_TRUE(a && b);
+        ASSERT_EQ(a->mesh.n_faces(), b->mesh.n_faces());
+        ASSERT_EQ(a->mesh.n_vertices(), b->mesh.n_vertices());
+        EXPECT_EQ(a->locked_vertices, b->locked_vertices);
+        for (auto v : a->mesh.vertices())
+        {
+            EXPECT_EQ(a->mesh.point(v), b->mesh.point(v)) << "remainder " << t;
+        }
+    }
 }
 
 }  // namespace citylod::tiler::testing

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "citylod/core/mesh.h"
+#include "citylod/tiler/city.h"
 
 namespace citylod::tiler::testing
 {
@@ -90,6 +91,10 @@ struct SurfaceMeasure
 [[nodiscard]] SurfaceMeasure measure(const Mesh& mesh);
 [[nodiscard]] SurfaceMeasure measure(const TriList& soup);
 [[nodiscard]] double soup_area(const TriList& soup);
+
+//! The same buildings, remainders and locks, vertex for vertex, from two opens of one city
+//! (gtest assertions).
+void expect_same_city(const City& reference, const City& other);
 
 //! Connected components of a mesh (by shared vertices).
 [[nodiscard]] int component_count(const Mesh& mesh);

@@ -631,35 +631,6 @@ TEST(CityFootprints, ConcurrentLoadsGiveTheSameMeshes)
     EXPECT_EQ(parallel, sequential);
 }
 
-// The same buildings, remainders and locks, vertex for vertex, from two opens of one city.
-void expect_same_city(const City& cached, const City& reread)
-{
-    ASSERT_EQ(cached.buildings().size(), reread.buildings().size());
-    for (std::size_t i = 0; i < cached.buildings().size(); ++i)
-    {
-        EXPECT_EQ(cached.buildings()[i].bbox, reread.buildings()[i].bbox);
-        EXPECT_EQ(cached.buildings()[i].face_estimate, reread.buildings()[i].face_estimate);
-        Result<BuildingMesh> a = cached.load_building(i);
-        Result<BuildingMesh> b = reread.load_building(i);
-        ASSERT_TRUE(a && b);
-        ASSERT_EQ(a->mesh.n_vertices(), b->mesh.n_vertices());
-        ASSERT_EQ(a->mesh.n_faces(), b->mesh.n_faces());
-        EXPECT_EQ(a->locked_vertices, b->locked_vertices);
-        for (auto v : a->mesh.vertices())
-        {
-            EXPECT_EQ(a->mesh.point(v), b->mesh.point(v)) << "building " << i;
-        }
-    }
-    for (std::size_t t = 0; t < cached.tiles().size(); ++t)
-    {
-        Result<BuildingMesh> a = cached.load_remainder(t);
-        Result<BuildingMesh> b = reread.load_remainder(t);
-        ASSERT_TRUE(a && b);
-        ASSERT_EQ(a->mesh.n_faces(), b->mesh.n_faces());
-        EXPECT_EQ(a->locked_vertices, b->locked_vertices);
-    }
-}
-
 TEST(CityFootprints, TilesReadBackFromTheScratchFileGiveIdenticalMeshes)
 {
     Fixture fixture;
@@ -667,7 +638,7 @@ TEST(CityFootprints, TilesReadBackFromTheScratchFileGiveIdenticalMeshes)
     fixture.spec.tile_cache_bytes = 1;  // no tile survives the open pass: all come back from disk
     Result<std::shared_ptr<const City>> reread = City::open(fixture.spec);
     ASSERT_TRUE(cached && reread);
-    expect_same_city(**cached, **reread);
+    testing::expect_same_city(**cached, **reread);
 }
 
 TEST(CityFootprints, WithoutAScratchFileTilesAreReadFromTheirMeshFilesAgain)
@@ -689,7 +660,7 @@ TEST(CityFootprints, WithoutAScratchFileTilesAreReadFromTheirMeshFilesAgain)
         ::unsetenv("TMPDIR");
     }
     ASSERT_TRUE(cached && reread);
-    expect_same_city(**cached, **reread);
+    testing::expect_same_city(**cached, **reread);
 }
 
 TEST(CityFootprints, PerTileJobsCoverEveryBuildingOnce)
