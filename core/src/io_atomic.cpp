@@ -1,10 +1,12 @@
-// write_file_atomic: the bytes go to a temporary file next to the target, which is renamed over it
-// once complete. A rename within one folder is atomic on POSIX file systems, so readers see the old
-// file or the new one, never a partial one, and a failed write leaves nothing behind.
+// write_file_atomic and StagedFiles: the bytes go to a temporary file next to the target, which is
+// renamed over it once complete (for a batch: once every file of the batch is complete). A rename
+// within one folder is atomic on POSIX file systems, so readers see the old file or the new one,
+// never a partial one, and a failed write leaves nothing behind.
 
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cstddef>
 #include <cstdio>
 #include <string>
 #include <system_error>
@@ -39,56 +41,137 @@ Status write_error(const std::filesystem::path& path, const std::string& reason)
     return Status::error(Errc::io_error, detail::in_file(path.string(), "cannot write: " + reason));
 }
 
+// Writes all of bytes to a new temporary file next to path (its name in temp); on failure the
+// temporary file is already removed.
+Status write_temp_for(const std::filesystem::path& path, std::string_view bytes,
+                      std::filesystem::path& temp)
+{
+    if (path.filename().empty())
+    {
+        return write_error(path, "not a file path");
+    }
+    constexpr int kAttempts = 8;
+    std::FILE* file = nullptr;
+    for (int attempt = 0; attempt < kAttempts && file == nullptr; ++attempt)
+    {
+        temp = temp_path_for(path, attempt);
+        file = std::fopen(temp.c_str(), "wbx");  // exclusive: never clobbers another writer's file
+        if (file == nullptr && errno != EEXIST)
+        {
+            return write_error(path, std::generic_category().message(errno));
+        }
+    }
+    if (file == nullptr)
+    {
+        return write_error(path, "no free temporary file name");
+    }
+    errno = 0;
+    const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
+    const bool flushed = std::fflush(file) == 0;
+    const int write_errno = errno;
+    const bool closed = std::fclose(file) == 0;
+    if (!written || !flushed || !closed)
+    {
+        std::error_code ignored;
+        std::filesystem::remove(temp, ignored);
+        return write_error(path,
+                           std::generic_category().message(write_errno != 0 ? write_errno : EIO));
+    }
+    return Status::success();
+}
+
+// Two paths naming the same file without touching the file system (the file need not exist).
+bool same_destination(const std::filesystem::path& a, const std::filesystem::path& b)
+{
+    return std::filesystem::absolute(a).lexically_normal() ==
+           std::filesystem::absolute(b).lexically_normal();
+}
+
 }  // namespace
 
 Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes)
 {
-    return detail::guarded(
-        path.string(),
+    StagedFiles batch;
+    Status status = batch.write(path, bytes);
+    return status ? batch.commit() : status;
+}
+
+StagedFiles::~StagedFiles()
+{
+    discard();
+}
+
+Status StagedFiles::write(const std::filesystem::path& path, std::string_view bytes)
+{
+    Status status =
+        detail::guarded(path.string(),
+                        [&]() -> Status
+                        {
+                            for (const Staged& staged : staged_)
+                            {
+                                if (same_destination(staged.target, path))
+                                {
+                                    return write_error(path, "written twice by one command");
+                                }
+                            }
+                            std::filesystem::path temp;
+                            Status written = write_temp_for(path, bytes, temp);
+                            if (written)
+                            {
+                                staged_.push_back({std::move(temp), path});
+                            }
+                            return written;
+                        });
+    if (!status)
+    {
+        discard();
+    }
+    return status;
+}
+
+Status StagedFiles::commit()
+{
+    Status status = detail::guarded(
+        staged_.empty() ? std::string() : staged_.front().target.string(),
         [&]() -> Status
         {
-            if (path.filename().empty())
+            // A folder in the way would fail its rename after earlier files were replaced; refuse
+            // before touching any destination.
+            for (const Staged& staged : staged_)
             {
-                return write_error(path, "not a file path");
-            }
-            constexpr int kAttempts = 8;
-            std::filesystem::path temp;
-            std::FILE* file = nullptr;
-            for (int attempt = 0; attempt < kAttempts && file == nullptr; ++attempt)
-            {
-                temp = temp_path_for(path, attempt);
-                file = std::fopen(temp.c_str(),
-                                  "wbx");  // exclusive: never clobbers another writer's file
-                if (file == nullptr && errno != EEXIST)
+                std::error_code ec;
+                if (std::filesystem::is_directory(staged.target, ec))
                 {
-                    return write_error(path, std::generic_category().message(errno));
+                    return write_error(staged.target, std::generic_category().message(EISDIR));
                 }
             }
-            if (file == nullptr)
+            for (std::size_t k = 0; k < staged_.size(); ++k)
             {
-                return write_error(path, "no free temporary file name");
+                std::error_code ec;
+                std::filesystem::rename(staged_[k].temp, staged_[k].target, ec);
+                if (ec)
+                {
+                    // Those already renamed are in place: discard() must not remove their names.
+                    staged_.erase(staged_.begin(),
+                                  staged_.begin() + static_cast<std::ptrdiff_t>(k));
+                    return write_error(staged_.front().target, ec.message());
+                }
             }
-            errno = 0;
-            const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
-            const bool flushed = std::fflush(file) == 0;
-            const int write_errno = errno;
-            const bool closed = std::fclose(file) == 0;
-            std::error_code ec;
-            if (!written || !flushed || !closed)
-            {
-                std::filesystem::remove(temp, ec);
-                return write_error(
-                    path, std::generic_category().message(write_errno != 0 ? write_errno : EIO));
-            }
-            std::filesystem::rename(temp, path, ec);
-            if (ec)
-            {
-                std::error_code ignored;
-                std::filesystem::remove(temp, ignored);
-                return write_error(path, ec.message());
-            }
+            staged_.clear();
             return Status::success();
         });
+    discard();
+    return status;
+}
+
+void StagedFiles::discard() noexcept
+{
+    for (const Staged& staged : staged_)
+    {
+        std::error_code ignored;
+        std::filesystem::remove(staged.temp, ignored);
+    }
+    staged_.clear();
 }
 
 }  // namespace citylod

@@ -237,9 +237,9 @@ std::string ply_bytes(const Compact& mesh, const WriteOptions& options)
     return out;
 }
 
-}  // namespace
-
-Status write_mesh(const Mesh& mesh, const std::filesystem::path& path, const WriteOptions& options)
+// The file write_mesh writes, in memory; the errors are write_mesh's.
+Status mesh_file_bytes(const Mesh& mesh, const std::filesystem::path& path,
+                       const WriteOptions& options, std::string& bytes)
 {
     const std::string name = path.string();
     return detail::guarded(
@@ -278,7 +278,6 @@ Status write_mesh(const Mesh& mesh, const std::filesystem::path& path, const Wri
                 return status;
             }
             const Compact data = compact(mesh);
-            std::string bytes;
             switch (format)
             {
                 case MeshFormat::obj:
@@ -294,8 +293,30 @@ Status write_mesh(const Mesh& mesh, const std::filesystem::path& path, const Wri
                 case MeshFormat::unknown:
                     break;
             }
-            return write_file_atomic(path, bytes);
+            return Status::success();
         });
+}
+
+}  // namespace
+
+Status write_mesh(const Mesh& mesh, const std::filesystem::path& path, const WriteOptions& options)
+{
+    std::string bytes;
+    Status status = mesh_file_bytes(mesh, path, options, bytes);
+    return status ? write_file_atomic(path, bytes) : status;
+}
+
+Status StagedFiles::write_mesh(const Mesh& mesh, const std::filesystem::path& path,
+                               const WriteOptions& options)
+{
+    std::string bytes;
+    Status status = mesh_file_bytes(mesh, path, options, bytes);
+    if (!status)
+    {
+        discard();
+        return status;
+    }
+    return write(path, bytes);
 }
 
 }  // namespace citylod

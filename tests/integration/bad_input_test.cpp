@@ -483,10 +483,9 @@ TEST(UnwritableOutput, OutputPathIsAFolder)
     EXPECT_EQ(entries_of(dir.path()), (std::vector<std::string>{"grid.obj", "taken.ply"}));
 }
 
-// Disabled: simplify writes the mesh before the report, so an unwritable --report fails the command
-// (exit 1) with the mesh already in place, and with --lods a failure on a later LOD leaves the
-// earlier ones. Enable once the outputs of one command are written all or nothing.
-TEST(UnwritableOutput, DISABLED_UnwritableReportLeavesNoMeshBehind)
+// The outputs of one command (meshes, LOD files, report, planes) are written all or nothing: the
+// report is written last, so it fails after the mesh was produced, and nothing may be left.
+TEST(UnwritableOutput, UnwritableReportLeavesNoMeshBehind)
 {
     TempDir dir;
     const auto input = write_grid(dir);
@@ -496,7 +495,51 @@ TEST(UnwritableOutput, DISABLED_UnwritableReportLeavesNoMeshBehind)
     const auto result = run_command(
         "-q simplify " + quoted(input) + " " + quoted(output) + " --report " + quoted(report), dir);
     expect_clean_write_failure(result, report, "Not a directory");
-    EXPECT_FALSE(std::filesystem::exists(output));
+    EXPECT_EQ(entries_of(dir.path()), (std::vector<std::string>{"file.txt", "grid.obj"}));
+}
+
+// A later LOD that cannot be put in place (a folder holds its name) leaves no earlier LOD, and an
+// earlier run's LOD 0 keeps its content.
+TEST(UnwritableOutput, UnwritableLaterLodLeavesNoEarlierLod)
+{
+    TempDir dir;
+    const auto input = write_grid(dir);
+    testing::write_text(dir / "out_lod0.ply", "earlier run\n");
+    std::filesystem::create_directory(dir / "out_lod2.ply");
+    const auto result = run_command(
+        "-q simplify " + quoted(input) + " " + quoted(dir / "out.ply") + " --lods 0.5,0.2,0.1",
+        dir);
+    expect_clean_write_failure(result, dir / "out_lod2.ply", "cannot write");
+    EXPECT_EQ(entries_of(dir.path()),
+              (std::vector<std::string>{"grid.obj", "out_lod0.ply", "out_lod2.ply"}));
+    EXPECT_EQ(testing::read_text(dir / "out_lod0.ply"), "earlier run\n");
+    EXPECT_TRUE(std::filesystem::is_empty(dir / "out_lod2.ply"));
+}
+
+TEST(UnwritableOutput, UnwritablePlanesFileLeavesNoSegmentedMesh)
+{
+    TempDir dir;
+    const auto input = write_grid(dir);
+    testing::write_text(dir / "file.txt", "not a folder\n");
+    const auto planes = dir / "file.txt" / "planes.json";
+    const auto result = run_command("-q segment " + quoted(input) + " " + quoted(dir / "out.ply") +
+                                        " --planes " + quoted(planes),
+                                    dir);
+    expect_clean_write_failure(result, planes, "Not a directory");
+    EXPECT_EQ(entries_of(dir.path()), (std::vector<std::string>{"file.txt", "grid.obj"}));
+}
+
+// gen writes the noisy mesh, the truth and the planes file as one; a planes file that cannot be put
+// in place leaves no mesh and keeps an earlier run's files as they were.
+TEST(UnwritableOutput, GenWritesItsThreeFilesAllOrNothing)
+{
+    TempDir dir;
+    testing::write_text(dir / "b_noisy.obj", "earlier run\n");
+    std::filesystem::create_directory(dir / "b_planes.json");
+    const auto result = run_command("-q gen flat " + quoted(dir / "b"), dir);
+    expect_clean_write_failure(result, dir / "b_planes.json", "cannot write");
+    EXPECT_EQ(entries_of(dir.path()), (std::vector<std::string>{"b_noisy.obj", "b_planes.json"}));
+    EXPECT_EQ(testing::read_text(dir / "b_noisy.obj"), "earlier run\n");
 }
 
 TEST(UnwritableOutput, ReadOnlyFolder)

@@ -9,7 +9,6 @@
 #include <optional>
 #include <sstream>
 #include <string>
-#include <system_error>
 #include <vector>
 
 #include <spdlog/spdlog.h>
@@ -106,7 +105,8 @@ int usage(const std::string& message)
     return kExitUsage;
 }
 
-// Writes the noisy mesh, the clean truth and the planes file; on a failure none is left behind.
+// Writes the noisy mesh, the clean truth and the planes file; on a failure none is put in place
+// and files of an earlier run under the same names are left as they were.
 int write_outputs(const synth::SyntheticBuilding& building, const std::string& prefix,
                   const std::string& format,
                   const std::vector<std::pair<std::string, std::string>>& info)
@@ -114,25 +114,22 @@ int write_outputs(const synth::SyntheticBuilding& building, const std::string& p
     const std::string noisy = prefix + "_noisy." + format;
     const std::string truth = prefix + "_truth." + format;
     const std::string planes = prefix + "_planes.json";
-    const auto undo = [&]
-    {
-        std::error_code ignored;
-        std::filesystem::remove(noisy, ignored);
-        std::filesystem::remove(truth, ignored);
-    };
+    StagedFiles files;
     for (const auto& [mesh, path] : {std::pair{&building.noisy, noisy}, {&building.clean, truth}})
     {
-        if (const Status written = write_mesh(*mesh, path); !written)
+        if (const Status written = files.write_mesh(*mesh, path); !written)
         {
-            undo();
             return report_failure(written);
         }
     }
     const std::string text = gen::truth_planes_json(building, mesh_origin(building.clean), info);
-    if (const Status written = write_file_atomic(planes, text); !written)
+    if (const Status written = files.write(planes, text); !written)
     {
-        undo();
         return report_failure(written);
+    }
+    if (const Status committed = files.commit(); !committed)
+    {
+        return report_failure(committed);
     }
     std::size_t ungrouped = 0;
     for (const int plane : building.face_plane)

@@ -173,9 +173,11 @@ int run_segment(SegmentOptions& options)
     {
         colours[f] = region_colour(structure.face_region[f]);
     }
+    // The mesh and its planes file are one result: neither is put in place unless both are written.
+    StagedFiles files;
     const Status written =
-        write_mesh(mesh, options.output,
-                   WriteOptions{.face_region = structure.face_region, .face_color = colours});
+        files.write_mesh(mesh, options.output,
+                         WriteOptions{.face_region = structure.face_region, .face_color = colours});
     if (!written)
     {
         return report_failure(written);
@@ -183,10 +185,14 @@ int run_segment(SegmentOptions& options)
     if (!options.planes.empty())
     {
         const std::string text = planes_json(structure, mesh_origin(mesh)).dump(2) + "\n";
-        if (const Status saved = write_file_atomic(options.planes, text); !saved)
+        if (const Status saved = files.write(options.planes, text); !saved)
         {
             return report_failure(saved);
         }
+    }
+    if (const Status committed = files.commit(); !committed)
+    {
+        return report_failure(committed);
     }
     spdlog::info("wrote {} ({} faces){}", options.output, mesh.n_faces(),
                  options.planes.empty() ? "" : " and " + options.planes);

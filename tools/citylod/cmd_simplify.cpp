@@ -191,9 +191,11 @@ int run_simplify(SimplifyOptions& options)
     nlohmann::json outputs = nlohmann::json::array();
     std::vector<const Mesh*> output_meshes;
     const WriteOptions write_options{.binary = !options.ascii};
+    // The meshes and the report are one result: none is put in place unless all could be written.
+    StagedFiles files;
     if (lods.empty())
     {
-        if (Status written = write_mesh(mesh, options.output, write_options); !written)
+        if (Status written = files.write_mesh(mesh, options.output, write_options); !written)
         {
             return report_failure(written);
         }
@@ -209,7 +211,7 @@ int run_simplify(SimplifyOptions& options)
         {
             const LodSnapshot& lod = report.collapse.lods[k];
             const std::filesystem::path path = lod_path(options.output, k);
-            if (Status written = write_mesh(lod.mesh, path, write_options); !written)
+            if (Status written = files.write_mesh(lod.mesh, path, write_options); !written)
             {
                 return report_failure(written);
             }
@@ -224,11 +226,6 @@ int run_simplify(SimplifyOptions& options)
     }
     const double save_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - save_start).count();
-    for (const auto& entry : outputs)
-    {
-        spdlog::info("wrote {} ({} vertices, {} faces)", entry["file"].get<std::string>(),
-                     entry["vertices"].get<std::size_t>(), entry["faces"].get<std::size_t>());
-    }
 
     if (!options.report_path.empty())
     {
@@ -291,10 +288,19 @@ int run_simplify(SimplifyOptions& options)
               {"save_s", save_seconds},
               {"error_s", error_seconds}}},
         };
-        if (Status written = write_file_atomic(options.report_path, json.dump(2) + "\n"); !written)
+        if (Status written = files.write(options.report_path, json.dump(2) + "\n"); !written)
         {
             return report_failure(written);
         }
+    }
+    if (Status committed = files.commit(); !committed)
+    {
+        return report_failure(committed);
+    }
+    for (const auto& entry : outputs)
+    {
+        spdlog::info("wrote {} ({} vertices, {} faces)", entry["file"].get<std::string>(),
+                     entry["vertices"].get<std::size_t>(), entry["faces"].get<std::size_t>());
     }
     return kExitOk;
 }

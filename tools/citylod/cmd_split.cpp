@@ -107,6 +107,9 @@ int run_split(SplitOptions& options)
     index["weld_tolerance_m"] = city.weld_tolerance_m();
     index["warnings"] = city.warnings();
     index["buildings"] = nlohmann::ordered_json::array();
+    // The meshes are put in place with split.json, or not at all: a folder never holds a partial
+    // split that its index does not describe.
+    StagedFiles files;
     std::set<std::string> used;
     std::size_t failed = 0;
     for (std::size_t i = 0; i < city.buildings().size(); ++i)
@@ -134,7 +137,7 @@ int run_split(SplitOptions& options)
         else
         {
             const std::string file = "buildings/" + file_stem(ref.id, used) + extension;
-            const Status written = write_mesh(mesh->mesh, out / file);
+            const Status written = files.write_mesh(mesh->mesh, out / file);
             if (!written)
             {
                 return report_failure(written);
@@ -167,7 +170,7 @@ int run_split(SplitOptions& options)
             else if (rest->mesh.n_faces() > 0)
             {
                 const std::string file = "remainders/" + file_stem(tile.name, used) + extension;
-                const Status written = write_mesh(rest->mesh, out / file);
+                const Status written = files.write_mesh(rest->mesh, out / file);
                 if (!written)
                 {
                     return report_failure(written);
@@ -179,7 +182,11 @@ int run_split(SplitOptions& options)
         }
         index["tiles"].push_back(entry);
     }
-    const Status written = write_file_atomic(out / "split.json", index.dump(2) + "\n");
+    Status written = files.write(out / "split.json", index.dump(2) + "\n");
+    if (written)
+    {
+        written = files.commit();
+    }
     if (!written)
     {
         return report_failure(written);

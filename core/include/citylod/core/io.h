@@ -168,4 +168,41 @@ struct WriteOptions
 //! with the temporary file removed.
 [[nodiscard]] Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
+//! The outputs of one command, written all or nothing: each write goes to a temporary file next to
+//! its destination (as write_file_atomic's), and commit() renames them all into place only once
+//! every write succeeded. Destroying an uncommitted batch removes its temporary files, so a failed
+//! write leaves every destination as it was. A rename that fails during commit() (after the
+//! earlier ones are in place) is reported; the destinations are checked first so that only an
+//! I/O error at that point, not a folder or a repeated path, can get there.
+class StagedFiles
+{
+public:
+    StagedFiles() = default;
+    StagedFiles(const StagedFiles&) = delete;
+    StagedFiles& operator=(const StagedFiles&) = delete;
+    ~StagedFiles();
+
+    //! Writes \p bytes to a temporary file for \p path. \return io_error naming \p path (also
+    //! when \p path is already staged in this batch); the batch is then discarded.
+    [[nodiscard]] Status write(const std::filesystem::path& path, std::string_view bytes);
+    //! write_mesh into the batch: same formats, options and errors; the batch is discarded on one.
+    [[nodiscard]] Status write_mesh(const Mesh& mesh, const std::filesystem::path& path,
+                                    const WriteOptions& options = {});
+    //! Renames every staged file into place, in the order written. \return io_error naming the
+    //! destination that could not be replaced; the remaining temporary files are removed.
+    [[nodiscard]] Status commit();
+    //! Removes every temporary file; no destination is touched.
+    void discard() noexcept;
+
+    [[nodiscard]] std::size_t size() const { return staged_.size(); }
+
+private:
+    struct Staged
+    {
+        std::filesystem::path temp;
+        std::filesystem::path target;
+    };
+    std::vector<Staged> staged_;
+};
+
 }  // namespace citylod
