@@ -57,8 +57,11 @@ if(NOT CITYLOD_CORE_ONLY)
     citylod_add_test_exe(gen_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/gen "unit;gen" citylod::gen
         citylod::synth GDAL::GDAL)
     citylod_add_test_exe(scheduler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/scheduler "unit;scheduler"
-        citylod::scheduler citylod::synth nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
+        citylod::scheduler citylod::synth nlohmann_json::nlohmann_json TBB::tbb
+        ${GeographicLib_LIBRARIES})
     target_include_directories(scheduler_tests SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
+    # The scheduler's own internals (progress reporter) are tested directly.
+    target_include_directories(scheduler_tests PRIVATE ${PROJECT_SOURCE_DIR}/scheduler/src)
     # The output tests that run external validators (node) also carry the integration label.
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
         ${CMAKE_CURRENT_SOURCE_DIR}/unit/scheduler/integration_labels.cmake)

@@ -1,8 +1,10 @@
 #include "detail/progress_reporter.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <unistd.h>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -40,22 +42,39 @@ std::string rate_text(double faces_per_second)
 
 }  // namespace
 
-ProgressReporter::ProgressReporter(ProgressMode mode, std::size_t buildings, std::size_t faces)
-    : mode_(mode),
+ProgressOutput ProgressOutput::standard()
+{
+    ProgressOutput output;
+    output.now = [] { return std::chrono::steady_clock::now(); };
+    output.terminal = [](std::string_view text)
+    {
+        std::fwrite(text.data(), 1, text.size(), stderr);
+        std::fflush(stderr);
+    };
+    output.log = [](const std::string& line) { spdlog::info("{}", line); };
+    output.is_terminal = isatty(fileno(stderr)) != 0;
+    output.quiet = spdlog::get_level() > spdlog::level::info;
+    return output;
+}
+
+ProgressReporter::ProgressReporter(ProgressMode mode, std::size_t buildings, std::size_t faces,
+                                   ProgressOutput output)
+    : output_(std::move(output)),
+      mode_(mode),
       buildings_total_(buildings),
       faces_total_(faces),
-      start_(std::chrono::steady_clock::now()),
+      start_(output_.now()),
       last_log_(start_)
 {
     if (mode_ == ProgressMode::automatic)
     {
-        mode_ = isatty(fileno(stderr)) != 0 ? ProgressMode::bar : ProgressMode::log;
+        mode_ = output_.is_terminal ? ProgressMode::bar : ProgressMode::log;
     }
-    if (spdlog::get_level() > spdlog::level::info)
+    if (output_.quiet)
     {
         mode_ = ProgressMode::none;
     }
-    if (mode_ == ProgressMode::bar)
+    if (mode_ == ProgressMode::bar && output_.refresh_thread)
     {
         thread_ = std::thread([this] { ticker(); });
     }
@@ -72,14 +91,24 @@ void ProgressReporter::done(std::size_t faces_estimate, bool failed)
     ++buildings_done_;
     faces_done_ += faces_estimate;
     failed_ += failed ? 1U : 0U;
-    if (mode_ == ProgressMode::log)
+    // The last building's line is finish()'s.
+    if (mode_ == ProgressMode::log && buildings_done_ < buildings_total_)
     {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last_log_ >= kLogInterval || buildings_done_ == buildings_total_)
+        const auto now = output_.now();
+        if (now - last_log_ >= kLogInterval)
         {
             last_log_ = now;
             draw(false);
         }
+    }
+}
+
+void ProgressReporter::refresh()
+{
+    const std::lock_guard lock(mutex_);
+    if (!stop_ && mode_ == ProgressMode::bar)
+    {
+        draw(false);
     }
 }
 
@@ -98,10 +127,10 @@ void ProgressReporter::finish()
     {
         thread_.join();
     }
-    if (mode_ == ProgressMode::bar && shown_)
+    const std::lock_guard lock(mutex_);
+    if (mode_ != ProgressMode::none && (buildings_total_ > 0 || shown_))
     {
-        std::fprintf(stderr, "\r\033[K");
-        std::fflush(stderr);
+        draw(true);
     }
 }
 
@@ -116,35 +145,34 @@ void ProgressReporter::ticker()
 }
 
 // Called with mutex_ held.
-void ProgressReporter::draw(bool)
+void ProgressReporter::draw(bool final_line)
 {
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    const double rate = elapsed > 0.0 ? static_cast<double>(faces_done_) / elapsed : 0.0;
-    const double left =
-        faces_total_ > faces_done_ ? static_cast<double>(faces_total_ - faces_done_) : 0.0;
-    const double eta = rate > 0.0 ? left / rate : -1.0;
+    const std::size_t done = std::min(buildings_done_, buildings_total_);
+    const std::size_t faces_done = std::min(faces_done_, faces_total_);
+    const double elapsed = std::chrono::duration<double>(output_.now() - start_).count();
+    const double rate = elapsed > 0.0 ? static_cast<double>(faces_done) / elapsed : 0.0;
+    const double left = static_cast<double>(faces_total_ - faces_done);
+    const double eta = left == 0.0 ? 0.0 : rate > 0.0 ? left / rate : -1.0;
     const std::string failures =
         failed_ > 0 ? ", " + std::to_string(failed_) + " failed" : std::string();
     if (mode_ == ProgressMode::bar)
     {
-        constexpr int kWidth = 30;
-        const double fraction = buildings_total_ > 0 ? static_cast<double>(buildings_done_) /
-                                                           static_cast<double>(buildings_total_)
-                                                     : 1.0;
-        const int filled = static_cast<int>(fraction * kWidth);
-        std::string bar(static_cast<std::size_t>(filled), '#');
+        constexpr std::size_t kWidth = 30;
+        const std::size_t filled = buildings_total_ > 0 ? done * kWidth / buildings_total_ : kWidth;
+        std::string bar(filled, '#');
         bar.resize(kWidth, '.');
-        std::fprintf(stderr, "\r[%s] %zu/%zu buildings%s, %s, ETA %s\033[K", bar.c_str(),
-                     buildings_done_, buildings_total_, failures.c_str(), rate_text(rate).c_str(),
-                     clock_text(eta).c_str());
-        std::fflush(stderr);
+        char text[256];
+        std::snprintf(text, sizeof(text), "\r[%s] %zu/%zu buildings%s, %s, ETA %s\033[K%s",
+                      bar.c_str(), done, buildings_total_, failures.c_str(),
+                      rate_text(rate).c_str(), clock_text(eta).c_str(), final_line ? "\n" : "");
+        output_.terminal(text);
         shown_ = true;
     }
     else if (mode_ == ProgressMode::log)
     {
-        spdlog::info("{}/{} buildings{}, {}, elapsed {}, ETA {}", buildings_done_, buildings_total_,
-                     failures, rate_text(rate), clock_text(elapsed), clock_text(eta));
+        output_.log(std::to_string(done) + "/" + std::to_string(buildings_total_) + " buildings" +
+                    failures + ", " + rate_text(rate) + ", elapsed " + clock_text(elapsed) +
+                    ", ETA " + clock_text(eta));
     }
 }
 

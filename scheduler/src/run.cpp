@@ -343,6 +343,10 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
     arena.execute(
         [&]
         {
+            if (context.in_build_arena)
+            {
+                context.in_build_arena(true);
+            }
             namespace flow = tbb::flow;
             struct Freed
             {
@@ -411,6 +415,10 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
             flow::make_edge(record, admit);
             admit.try_put(Freed{0.0, true});
             graph.wait_for_all();
+            if (context.in_build_arena)
+            {
+                context.in_build_arena(false);
+            }
         });
     const double build_seconds = seconds_since(build_start);
     progress.finish();

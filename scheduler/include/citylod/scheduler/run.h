@@ -43,6 +43,10 @@ struct RunContext
     //! a failing status ends the run with it (a cluster shard checks its plan here, so the inputs
     //! are hashed once).
     std::function<Status(const std::string& run_id)> check_run_id;
+    //! Called inside the run's task arena, on the thread that drives the buildings, with true
+    //! before the first building starts and false once the last one is recorded: tests attach a
+    //! task_scheduler_observer there to watch the threads that work on the buildings.
+    std::function<void(bool building)> in_build_arena;
 };
 
 struct FailedBuilding
