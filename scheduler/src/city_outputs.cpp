@@ -21,7 +21,7 @@
 
 #include "detail/city_mesh.h"
 #include "detail/city_outputs.h"
-#include "detail/lod_surfaces.h"
+#include "detail/manifest_buildings.h"
 #include "detail/manifest_document.h"
 #include "detail/output_glb.h"
 #include "detail/output_names.h"
@@ -47,6 +47,14 @@ Status bad_manifest(const std::string& where, const std::string& what)
     return Status::error(Errc::parse_error, "manifest: " + where + ": " + what);
 }
 
+// find and get_ref rather than value(): once georeference_of is inlined, GCC's
+// -Wnull-dereference sees a null path in value()'s inlined conversion.
+std::string crs_text(const OrderedJson& crs, const char* key)
+{
+    const auto it = crs.find(key);
+    return it != crs.end() && it->is_string() ? it->get_ref<const std::string&>() : std::string();
+}
+
 // The run's georeference as the manifest records it (crs: input, epsg, wkt, origin, local).
 Result<tiler::GeoReference> georeference_of(const OrderedJson& manifest)
 {
@@ -56,11 +64,12 @@ Result<tiler::GeoReference> georeference_of(const OrderedJson& manifest)
     }
     const OrderedJson& crs = manifest["crs"];
     tiler::GeoReference georef;
-    georef.crs = crs.value("input", "");
-    georef.crs_wkt = crs.value("wkt", "");
+    georef.crs = crs_text(crs, "input");
+    georef.crs_wkt = crs_text(crs, "wkt");
     georef.epsg =
         crs.contains("epsg") && crs["epsg"].is_number_integer() ? crs["epsg"].get<int>() : 0;
-    georef.local = crs.value("local", false);
+    const auto local = crs.find("local");
+    georef.local = local != crs.end() && local->is_boolean() && local->get_ref<const bool&>();
     if (crs.contains("origin"))
     {
         const OrderedJson& origin = crs["origin"];
@@ -85,83 +94,6 @@ Result<tiler::GeoReference> georeference_of(const OrderedJson& manifest)
         georef.enu = true;
     }
     return georef;
-}
-
-struct LoadedBuilding
-{
-    std::string id;
-    std::vector<std::pair<std::string, std::string>> attributes;
-    std::vector<LodSurfaces> lods;
-    std::vector<LodError> errors;
-    Vec3d frame;
-    //! Empty: the entry has none (made before the report showed the input).
-    std::string input_view;
-    std::size_t input_vertices = 0;
-    std::size_t input_faces = 0;
-};
-
-double number_or_zero(const OrderedJson& object, const char* key)
-{
-    return object.is_object() && object.contains(key) && object[key].is_number()
-               ? object[key].get<double>()
-               : 0.0;
-}
-
-Result<LoadedBuilding> load_building(const OrderedJson& entry, const std::string& where,
-                                     const std::filesystem::path& out_dir)
-{
-    LoadedBuilding building;
-    building.id = entry.value("id", "");
-    if (!entry.contains("surfaces") || !entry["surfaces"].is_string())
-    {
-        return bad_manifest(where + "/surfaces",
-                            "missing: building '" + building.id +
-                                "' was made by an older citylod; run again to rebuild it");
-    }
-    const OrderedJson& origin = entry.value("origin", OrderedJson());
-    if (!origin.is_array() || origin.size() != 3 ||
-        !std::all_of(origin.begin(), origin.end(),
-                     [](const OrderedJson& c) { return c.is_number(); }))
-    {
-        return bad_manifest(where + "/origin", "not three numbers");
-    }
-    const Vec3d frame(origin[0].get<double>(), origin[1].get<double>(), origin[2].get<double>());
-    auto lods = read_lod_surfaces(out_dir / entry["surfaces"].get<std::string>(), frame);
-    if (!lods)
-    {
-        return lods.status;
-    }
-    building.lods = std::move(*lods);
-    building.frame = frame;
-    if (entry.contains("input_view") && entry["input_view"].is_string())
-    {
-        building.input_view = entry["input_view"].get<std::string>();
-    }
-    const OrderedJson& input = entry.value("input", OrderedJson());
-    building.input_vertices = static_cast<std::size_t>(number_or_zero(input, "vertices"));
-    building.input_faces = static_cast<std::size_t>(number_or_zero(input, "faces"));
-    const OrderedJson& lod_entries = entry.value("lods", OrderedJson::array());
-    if (!lod_entries.is_array() || lod_entries.size() != building.lods.size() ||
-        building.lods.empty())
-    {
-        return bad_manifest(where + "/lods",
-                            "does not match the LODs of " + entry["surfaces"].get<std::string>());
-    }
-    for (const OrderedJson& lod : lod_entries)
-    {
-        const OrderedJson& error = lod.value("error", OrderedJson());
-        building.errors.push_back({number_or_zero(error, "mean"), number_or_zero(error, "rms"),
-                                   number_or_zero(error, "hausdorff")});
-    }
-    if (entry.contains("attributes") && entry["attributes"].is_object())
-    {
-        for (const auto& [name, value] : entry["attributes"].items())
-        {
-            building.attributes.emplace_back(
-                name, value.is_string() ? value.get<std::string>() : value.dump());
-        }
-    }
-    return building;
 }
 
 bool wants(const config::RunConfig& config, config::OutputFormat format)
@@ -198,7 +130,7 @@ ToWgs84 wgs84_of(const tiler::GeoReference& georef)
 
 // The report with its 3D view; \return the files written, relative to the output folder.
 Result<std::vector<std::string>> write_report(const OrderedJson& manifest,
-                                              std::span<const LoadedBuilding> buildings,
+                                              const ManifestBuildings& buildings,
                                               const std::filesystem::path& out_dir)
 {
     std::vector<std::string> files{kReport};
@@ -216,14 +148,21 @@ Result<std::vector<std::string>> write_report(const OrderedJson& manifest,
         }
         std::error_code error;
         std::filesystem::create_directories(assets / "buildings", error);
-        for (const LoadedBuilding& building : buildings)
+        for (std::size_t b = 0; b < buildings.size(); ++b)
         {
-            std::vector<const Mesh*> meshes;
-            for (const LodSurfaces& lod : building.lods)
+            const ManifestBuilding& building = buildings.entry(b);
+            // One building at a time, its LODs and its input (the large part): the writer never
+            // holds the city.
+            auto loaded = buildings.load(b);
+            if (!loaded)
             {
-                meshes.push_back(&lod.mesh);
+                return loaded.status;
             }
-            // One input at a time: inputs are the large part, the writer never holds them all.
+            std::vector<const Mesh*> meshes;
+            for (const LodOutput& lod : (*loaded)->lods)
+            {
+                meshes.push_back(lod.mesh);
+            }
             InputView input;
             if (building.input_view.empty())
             {
@@ -290,33 +229,12 @@ Status write_city_outputs(OrderedJson& manifest, const std::filesystem::path& ou
     {
         return georef.status;
     }
-    std::vector<LoadedBuilding> loaded;
-    for (std::size_t i = 0; i < manifest["buildings"].size(); ++i)
+    // Each writer loads one building at a time from the surfaces files; only the manifest's
+    // metadata and the buildings' bounds are held for the whole city.
+    ManifestBuildings buildings(out_dir);
+    if (Status read = buildings.read(manifest); !read)
     {
-        const OrderedJson& entry = manifest["buildings"][i];
-        if (!entry.is_object() || entry.value("status", "") != "ok")
-        {
-            continue;
-        }
-        auto building = load_building(entry, "/buildings/" + std::to_string(i), out_dir);
-        if (!building)
-        {
-            return building.status;
-        }
-        loaded.push_back(std::move(*building));
-    }
-    std::vector<BuildingOutput> buildings;
-    for (const LoadedBuilding& building : loaded)
-    {
-        BuildingOutput output;
-        output.id = building.id;
-        output.attributes = building.attributes;
-        for (std::size_t k = 0; k < building.lods.size(); ++k)
-        {
-            output.lods.push_back(
-                {&building.lods[k].mesh, building.lods[k].face_region, {}, building.errors[k]});
-        }
-        buildings.push_back(std::move(output));
+        return read;
     }
 
     OrderedJson outputs = OrderedJson::object();
@@ -343,7 +261,7 @@ Status write_city_outputs(OrderedJson& manifest, const std::filesystem::path& ou
         outputs["cityjsonseq"] = kCityJsonSeq;
     }
     // A tileset needs a building: a run without one lists no tileset rather than an empty tree.
-    if (wants(config, config::OutputFormat::tiles3d) && !buildings.empty())
+    if (wants(config, config::OutputFormat::tiles3d) && buildings.size() > 0)
     {
         Tiles3dOptions options;
         options.to_wgs84 = wgs84_of(*georef);
@@ -371,7 +289,7 @@ Status write_city_outputs(OrderedJson& manifest, const std::filesystem::path& ou
     outputs["report"] = nullptr;
     outputs["report_files"] = OrderedJson::array();
     manifest["outputs"] = outputs;
-    auto report = write_report(manifest, loaded, out_dir);
+    auto report = write_report(manifest, buildings, out_dir);
     if (!report)
     {
         return report.status;

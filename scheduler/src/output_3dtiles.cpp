@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <system_error>
 #include <unordered_set>
 
@@ -177,25 +178,30 @@ std::string safe_name(const std::string& id)
     return name;
 }
 
-Point3 default_origin(std::span<const BuildingOutput> buildings, const tiler::GeoReference& georef)
+// The centre of the buildings' box at their lowest point, from the kept bounds (every building
+// loaded once, one at a time); also checks every building before the first file is written.
+Result<Point3> default_origin(const BuildingSource& buildings, const tiler::GeoReference& georef)
 {
     Box box;
-    for (const BuildingOutput& building : buildings)
+    for (std::size_t b = 0; b < buildings.size(); ++b)
     {
-        for (const LodOutput& lod : building.lods)
+        Result<std::vector<LodBounds>> bounds = buildings.bounds(b);
+        if (!bounds)
         {
-            const BoundingBox local = bounding_box(*lod.mesh);
-            const Vec3d origin = mesh_origin(*lod.mesh);
-            for (const Vec3d& corner : {local.min, local.max})
+            return bounds.status;
+        }
+        for (const LodBounds& lod : *bounds)
+        {
+            for (const Vec3d& corner : {lod.box.min, lod.box.max})
             {
-                box.add(Point3{georef.origin[0] + origin[0] + corner[0],
-                               georef.origin[1] + origin[1] + corner[1],
-                               georef.origin[2] + origin[2] + corner[2]});
+                box.add(Point3{georef.origin[0] + lod.origin[0] + corner[0],
+                               georef.origin[1] + lod.origin[1] + corner[1],
+                               georef.origin[2] + lod.origin[2] + corner[2]});
             }
         }
     }
-    return {std::round(0.5 * (box.low[0] + box.high[0])),
-            std::round(0.5 * (box.low[1] + box.high[1])), std::round(box.low[2])};
+    return Point3{std::round(0.5 * (box.low[0] + box.high[0])),
+                  std::round(0.5 * (box.low[1] + box.high[1])), std::round(box.low[2])};
 }
 
 // geometricError of each LOD tile (finest first): its measured Hausdorff distance to the input,
@@ -253,11 +259,20 @@ Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
                                     const tiler::GeoReference& georef,
                                     const Tiles3dOptions& options)
 {
-    if (buildings.empty())
+    const SpanBuildingSource source(buildings);
+    return write_3dtiles(dir, source, georef, options);
+}
+
+Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
+                                    const BuildingSource& buildings,
+                                    const tiler::GeoReference& georef,
+                                    const Tiles3dOptions& options)
+{
+    if (buildings.size() == 0)
     {
         return Status::error(Errc::bad_params, dir.string() + ": no building to write as 3D Tiles");
     }
-    Status status = detail::check_buildings(buildings);
+    Status status = detail::check_ids(buildings);
     if (!status.ok())
     {
         return status;
@@ -277,6 +292,12 @@ Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
             }
         }
     }
+    // Always: the bounds pass also checks every building before the folder is touched.
+    const Result<Point3> bounds_origin = default_origin(buildings, georef);
+    if (!bounds_origin)
+    {
+        return bounds_origin.status;
+    }
     std::error_code error;
     std::filesystem::create_directories(dir, error);
     if (error)
@@ -286,8 +307,7 @@ Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
     }
 
     Tiles3dReport report;
-    EnuFrame frame(options.to_wgs84,
-                   options.origin ? *options.origin : default_origin(buildings, georef));
+    EnuFrame frame(options.to_wgs84, options.origin ? *options.origin : *bounds_origin);
     status = frame.init(report);
     if (!status.ok())
     {
@@ -301,7 +321,18 @@ Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
     double root_error = 0.0;
     for (std::size_t b = 0; b < buildings.size(); ++b)
     {
-        const BuildingOutput& building = buildings[b];
+        // One building's meshes at a time; the tile tree keeps only its boxes and names.
+        const Result<std::shared_ptr<const BuildingOutput>> loaded = buildings.load(b);
+        if (!loaded)
+        {
+            return loaded.status;
+        }
+        const BuildingOutput& building = **loaded;
+        status = detail::check_building(building);
+        if (!status.ok())
+        {
+            return status;
+        }
         std::string base = safe_name(building.id);
         if (!names.insert(base).second)
         {

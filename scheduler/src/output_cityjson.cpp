@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -13,6 +15,7 @@
 #include "citylod/core/io.h"
 
 #include "detail/output_surfaces.h"
+#include "detail/text_stream.h"
 
 namespace citylod::scheduler
 {
@@ -304,7 +307,9 @@ Json feature_json(const std::string& id, Feature feature)
     return line;
 }
 
-Result<CityJsonTransform> make_transform(std::span<const BuildingOutput> buildings,
+// The translate's default needs every building's box first: from the kept bounds (each building
+// loaded once, for every writer), never from the meshes of the whole city at once.
+Result<CityJsonTransform> make_transform(const BuildingSource& buildings,
                                          const tiler::GeoReference& georef,
                                          const CityJsonOptions& options)
 {
@@ -318,20 +323,24 @@ Result<CityJsonTransform> make_transform(std::span<const BuildingOutput> buildin
     std::array<double, 3> low{std::numeric_limits<double>::infinity(),
                               std::numeric_limits<double>::infinity(),
                               std::numeric_limits<double>::infinity()};
-    for (const BuildingOutput& building : buildings)
+    for (std::size_t b = 0; b < buildings.size(); ++b)
     {
-        for (const LodOutput& lod : building.lods)
+        Result<std::vector<LodBounds>> bounds = buildings.bounds(b);
+        if (!bounds)
         {
-            if (lod.mesh == nullptr || lod.mesh->n_vertices() == 0)
+            return bounds.status;
+        }
+        for (const LodBounds& lod : *bounds)
+        {
+            if (lod.box.empty())
             {
                 continue;
             }
-            const BoundingBox box = bounding_box(*lod.mesh);
-            const Vec3d origin = mesh_origin(*lod.mesh);
             for (std::size_t axis = 0; axis < 3; ++axis)
             {
                 const int a = static_cast<int>(axis);
-                low[axis] = std::min(low[axis], georef.origin[axis] + origin[a] + box.min[a]);
+                low[axis] =
+                    std::min(low[axis], georef.origin[axis] + lod.origin[a] + lod.box.min[a]);
             }
         }
     }
@@ -340,6 +349,67 @@ Result<CityJsonTransform> make_transform(std::span<const BuildingOutput> buildin
         transform.translate[axis] = std::isfinite(low[axis]) ? std::floor(low[axis]) : 0.0;
     }
     return transform;
+}
+
+// metadata.geographicalExtent as the merge computes it from the shared vertices, known before the
+// first feature is written: build_feature quantises every vertex of a written LOD, and rounding
+// (c + p) / scale is monotonic in p, so the extreme integer vertices are those of the LOD's box
+// corners, computed here with build_feature's exact expression. Empty: no vertex at all.
+Result<std::optional<std::array<double, 6>>> cityjson_extent(const BuildingSource& buildings,
+                                                             const tiler::GeoReference& georef,
+                                                             const CityJsonTransform& transform,
+                                                             const CityJsonOptions& options)
+{
+    std::optional<std::array<double, 6>> extent;
+    for (std::size_t b = 0; b < buildings.size(); ++b)
+    {
+        Result<std::vector<LodBounds>> bounds = buildings.bounds(b);
+        if (!bounds)
+        {
+            return bounds.status;
+        }
+        const auto count = static_cast<int>(bounds->size());
+        for (const CityJsonLod& wanted : effective_lods(options))
+        {
+            const int index = wanted.index < 0 ? count + wanted.index : wanted.index;
+            if (index < 0 || index >= count)
+            {
+                continue;  // build_feature names the missing LOD
+            }
+            const LodBounds& lod = (*bounds)[static_cast<std::size_t>(index)];
+            if (lod.box.empty())
+            {
+                continue;
+            }
+            std::array<double, 6> box{};
+            for (std::size_t axis = 0; axis < 3; ++axis)
+            {
+                const int a = static_cast<int>(axis);
+                for (const bool high : {false, true})
+                {
+                    const double offset = (georef.origin[axis] - transform.translate[axis]) +
+                                          lod.origin[a] + (high ? lod.box.max[a] : lod.box.min[a]);
+                    const double steps = std::round(offset / transform.scale[axis]);
+                    // The merge converts its integers back to double: exact below 2^53.
+                    box[axis + (high ? 3 : 0)] =
+                        transform.translate[axis] +
+                        transform.scale[axis] * static_cast<double>(static_cast<std::int64_t>(
+                                                    std::abs(steps) < 9.0e15 ? steps : 0.0));
+                }
+            }
+            if (!extent)
+            {
+                extent = box;
+                continue;
+            }
+            for (std::size_t axis = 0; axis < 3; ++axis)
+            {
+                (*extent)[axis] = std::min((*extent)[axis], box[axis]);
+                (*extent)[axis + 3] = std::max((*extent)[axis + 3], box[axis + 3]);
+            }
+        }
+    }
+    return extent;
 }
 
 void remap_indices(Json& node, const std::vector<std::uint32_t>& map)
@@ -357,19 +427,16 @@ void remap_indices(Json& node, const std::vector<std::uint32_t>& map)
     }
 }
 
-// Merges features (vertices local to each) into the text of one CityJSON object with shared
-// vertices. Assembled as text: nlohmann's ordered objects look keys up linearly, which would make
-// a city of n buildings cost n^2.
-Result<std::string> merge_features(Json header, std::vector<Json> features,
-                                   std::size_t* vertex_count = nullptr)
+// Features (vertices local to each) into one CityJSON object with shared vertices, as text:
+// nlohmann's ordered objects look keys up linearly, which would make a city of n buildings cost
+// n^2, and text can go to the file feature by feature.
+class FeatureMerger
 {
-    VertexPool pool;
-    std::unordered_set<std::string> ids;
-    std::string objects;
-    for (std::size_t f = 0; f < features.size(); ++f)
+public:
+    //! Remaps \p feature's vertices into the shared ones and appends its CityObjects to \p objects
+    //! ("id":{...}, comma-separated across calls).
+    [[nodiscard]] Status add(Json& feature, const std::string& where, std::string& objects)
     {
-        Json& feature = features[f];
-        const std::string where = "feature line " + std::to_string(f + 2);
         if (!feature.is_object() || feature.value("type", "") != "CityJSONFeature" ||
             !feature.contains("CityObjects") || !feature["CityObjects"].is_object() ||
             !feature.contains("vertices") || !feature["vertices"].is_array())
@@ -387,12 +454,12 @@ Result<std::string> merge_features(Json header, std::vector<Json> features,
                 return Status::error(Errc::parse_error, where + ": a vertex is not 3 integers");
             }
             map.push_back(
-                pool.index(IntVertex{vertex[0].get<std::int64_t>(), vertex[1].get<std::int64_t>(),
-                                     vertex[2].get<std::int64_t>()}));
+                pool_.index(IntVertex{vertex[0].get<std::int64_t>(), vertex[1].get<std::int64_t>(),
+                                      vertex[2].get<std::int64_t>()}));
         }
         for (auto& [id, object] : feature["CityObjects"].items())
         {
-            if (!ids.insert(id).second)
+            if (!ids_.insert(id).second)
             {
                 return Status::error(Errc::parse_error,
                                      where + ": CityObject '" + id + "' appears twice");
@@ -430,25 +497,93 @@ Result<std::string> merge_features(Json header, std::vector<Json> features,
                     remap_indices(geometry["boundaries"], map);
                 }
             }
-            if (!objects.empty())
+            if (!first_object_)
             {
                 objects.push_back(',');
             }
+            first_object_ = false;
             objects += dump(Json(id));
             objects.push_back(':');
             objects += dump(object);
         }
+        return Status::success();
     }
+
+    [[nodiscard]] const std::vector<IntVertex>& vertices() const { return pool_.list(); }
+
+private:
+    VertexPool pool_;
+    std::unordered_set<std::string> ids_;
+    bool first_object_ = true;
+};
+
+// The text up to the first CityObject: \p header without its CityObjects and vertices, with the
+// extent when there is one.
+std::string cityjson_head_text(Json header, const std::array<double, 6>* extent)
+{
+    Json head = Json::object();
+    for (auto& [key, value] : header.items())
+    {
+        if (key == "CityObjects" || key == "vertices")
+        {
+            continue;
+        }
+        head[key] = std::move(value);
+    }
+    if (extent != nullptr)
+    {
+        head["metadata"]["geographicalExtent"] = *extent;
+    }
+    std::string text = dump(head);
+    text.pop_back();  // the closing brace: CityObjects and vertices follow
+    text += ",\"CityObjects\":{";
+    return text;
+}
+
+constexpr const char* kCityJsonVerticesOpen = "},\"vertices\":[";
+constexpr const char* kCityJsonClose = "]}";
+
+// Vertices [first, last) of the shared list, each preceded by a comma but the very first.
+void append_vertex_text(std::string& text, const std::vector<IntVertex>& vertices,
+                        std::size_t first, std::size_t last)
+{
+    for (std::size_t i = first; i < last; ++i)
+    {
+        const IntVertex& v = vertices[i];
+        if (i > 0)
+        {
+            text.push_back(',');
+        }
+        text += '[' + std::to_string(v[0]) + ',' + std::to_string(v[1]) + ',' +
+                std::to_string(v[2]) + ']';
+    }
+}
+
+// Merges features made with one transform (the lines of write_cityjson_from_features): their
+// extent is known only once every vertex is in.
+Result<std::string> merge_features(Json header, std::vector<Json> features)
+{
+    FeatureMerger merger;
+    std::string objects;
+    for (std::size_t f = 0; f < features.size(); ++f)
+    {
+        if (Status added =
+                merger.add(features[f], "feature line " + std::to_string(f + 2), objects);
+            !added)
+        {
+            return added;
+        }
+    }
+    const std::vector<IntVertex>& vertices = merger.vertices();
     std::array<double, 6> extent{};
     const auto& scale = header["transform"]["scale"];
     const auto& translate = header["transform"]["translate"];
-    for (std::size_t i = 0; i < pool.list().size(); ++i)
+    for (std::size_t i = 0; i < vertices.size(); ++i)
     {
         for (std::size_t axis = 0; axis < 3; ++axis)
         {
-            const double value =
-                translate[axis].get<double>() +
-                scale[axis].get<double>() * static_cast<double>(pool.list()[i][axis]);
+            const double value = translate[axis].get<double>() +
+                                 scale[axis].get<double>() * static_cast<double>(vertices[i][axis]);
             if (i == 0 || value < extent[axis])
             {
                 extent[axis] = value;
@@ -459,39 +594,11 @@ Result<std::string> merge_features(Json header, std::vector<Json> features,
             }
         }
     }
-    Json head = Json::object();
-    for (auto& [key, value] : header.items())
-    {
-        if (key == "CityObjects" || key == "vertices")
-        {
-            continue;
-        }
-        head[key] = std::move(value);
-    }
-    if (!pool.list().empty())
-    {
-        head["metadata"]["geographicalExtent"] = extent;
-    }
-    std::string text = dump(head);
-    text.pop_back();  // the closing brace: CityObjects and vertices follow
-    text += ",\"CityObjects\":{";
+    std::string text = cityjson_head_text(std::move(header), vertices.empty() ? nullptr : &extent);
     text += objects;
-    text += "},\"vertices\":[";
-    for (std::size_t i = 0; i < pool.list().size(); ++i)
-    {
-        const IntVertex& v = pool.list()[i];
-        if (i > 0)
-        {
-            text.push_back(',');
-        }
-        text += '[' + std::to_string(v[0]) + ',' + std::to_string(v[1]) + ',' +
-                std::to_string(v[2]) + ']';
-    }
-    text += "]}";
-    if (vertex_count != nullptr)
-    {
-        *vertex_count = pool.list().size();
-    }
+    text += kCityJsonVerticesOpen;
+    append_vertex_text(text, vertices, 0, vertices.size());
+    text += kCityJsonClose;
     return text;
 }
 
@@ -505,23 +612,44 @@ Result<Json> parse_line(std::string_view text, const std::string& where)
     return json;
 }
 
-Result<std::vector<Json>> build_all(std::span<const BuildingOutput> buildings,
-                                    const tiler::GeoReference& georef,
-                                    const CityJsonTransform& transform,
-                                    const CityJsonOptions& options, CityJsonReport& report)
+// One building of \p buildings loaded, checked and encoded as a CityJSONFeature object.
+Result<Json> load_feature(const BuildingSource& buildings, std::size_t index,
+                          const tiler::GeoReference& georef, const CityJsonTransform& transform,
+                          const CityJsonOptions& options, CityJsonReport& report)
 {
-    std::vector<Json> features;
-    features.reserve(buildings.size());
-    for (const BuildingOutput& building : buildings)
+    Result<std::shared_ptr<const BuildingOutput>> building = buildings.load(index);
+    if (!building)
     {
-        Result<Feature> feature = build_feature(building, georef, transform, options, report);
-        if (!feature.ok())
-        {
-            return feature.status;
-        }
-        features.push_back(feature_json(building.id, std::move(*feature)));
+        return building.status;
     }
-    return features;
+    if (Status checked = detail::check_building(**building); !checked)
+    {
+        return checked;
+    }
+    Result<Feature> feature = build_feature(**building, georef, transform, options, report);
+    if (!feature.ok())
+    {
+        return feature.status;
+    }
+    return feature_json((*building)->id, std::move(*feature));
+}
+
+// Options, ids and every building's bounds, before the first byte is written.
+Result<CityJsonTransform> checked_transform(const BuildingSource& buildings,
+                                            const tiler::GeoReference& georef,
+                                            const CityJsonOptions& options)
+{
+    Status status = check_options(options);
+    if (!status.ok())
+    {
+        return status;
+    }
+    status = detail::check_ids(buildings);
+    if (!status.ok())
+    {
+        return status;
+    }
+    return make_transform(buildings, georef, options);
 }
 
 }  // namespace
@@ -638,34 +766,79 @@ Result<CityJsonReport> write_cityjson(const std::filesystem::path& path,
                                       const tiler::GeoReference& georef,
                                       const CityJsonOptions& options)
 {
-    Status status = check_options(options);
+    const SpanBuildingSource source(buildings);
+    return write_cityjson(path, source, georef, options);
+}
+
+Result<CityJsonReport> write_cityjson(const std::filesystem::path& path,
+                                      const BuildingSource& buildings,
+                                      const tiler::GeoReference& georef,
+                                      const CityJsonOptions& options)
+{
+    Result<CityJsonTransform> transform = checked_transform(buildings, georef, options);
+    if (!transform)
+    {
+        return transform.status;
+    }
+    Result<std::optional<std::array<double, 6>>> extent =
+        cityjson_extent(buildings, georef, *transform, options);
+    if (!extent)
+    {
+        return extent.status;
+    }
+    detail::StreamedTextFile file(path);
+    Status status = file.open();
     if (!status.ok())
     {
         return status;
     }
-    status = detail::check_buildings(buildings);
-    if (!status.ok())
-    {
-        return status;
-    }
-    Result<CityJsonTransform> transform = make_transform(buildings, georef, options);
+    status = file.append(cityjson_head_text(header_json(georef, *transform, options, nullptr),
+                                            *extent ? &**extent : nullptr));
     CityJsonReport report;
-    Result<std::vector<Json>> features = build_all(buildings, georef, *transform, options, report);
-    if (!features.ok())
+    FeatureMerger merger;
+    std::string objects;
+    for (std::size_t b = 0; b < buildings.size() && status.ok(); ++b)
     {
-        return features.status;
+        Result<Json> feature = load_feature(buildings, b, georef, *transform, options, report);
+        if (!feature)
+        {
+            return feature.status;
+        }
+        objects.clear();
+        status = merger.add(*feature, "building '" + buildings.id(b) + "'", objects);
+        if (status.ok())
+        {
+            status = file.append(objects);
+        }
     }
-    Result<std::string> merged = merge_features(header_json(georef, *transform, options, nullptr),
-                                                std::move(*features), &report.vertices);
-    if (!merged.ok())
-    {
-        return merged.status;
-    }
-    status = write_file_atomic(path, *merged);
     if (!status.ok())
     {
         return status;
     }
+    const std::vector<IntVertex>& vertices = merger.vertices();
+    std::string text = kCityJsonVerticesOpen;
+    // In pieces: the text of every vertex at once would be the one city-sized string left.
+    constexpr std::size_t kVerticesPerPiece = 1 << 16;
+    for (std::size_t first = 0; first < vertices.size() && status.ok(); first += kVerticesPerPiece)
+    {
+        append_vertex_text(text, vertices, first,
+                           std::min(vertices.size(), first + kVerticesPerPiece));
+        status = file.append(text);
+        text.clear();
+    }
+    if (status.ok())
+    {
+        status = file.append(text + kCityJsonClose);
+    }
+    if (status.ok())
+    {
+        status = file.commit();
+    }
+    if (!status.ok())
+    {
+        return status;
+    }
+    report.vertices = vertices.size();
     return report;
 }
 
@@ -674,32 +847,41 @@ Result<CityJsonReport> write_cityjson_seq(const std::filesystem::path& path,
                                           const tiler::GeoReference& georef,
                                           const CityJsonOptions& options)
 {
-    Status status = check_options(options);
-    if (!status.ok())
+    const SpanBuildingSource source(buildings);
+    return write_cityjson_seq(path, source, georef, options);
+}
+
+Result<CityJsonReport> write_cityjson_seq(const std::filesystem::path& path,
+                                          const BuildingSource& buildings,
+                                          const tiler::GeoReference& georef,
+                                          const CityJsonOptions& options)
+{
+    Result<CityJsonTransform> transform = checked_transform(buildings, georef, options);
+    if (!transform)
     {
-        return status;
+        return transform.status;
     }
-    status = detail::check_buildings(buildings);
-    if (!status.ok())
+    detail::StreamedTextFile file(path);
+    Status status = file.open();
+    if (status.ok())
     {
-        return status;
+        status = file.append(encode_cityjson_seq_header(georef, *transform, options) + "\n");
     }
-    Result<CityJsonTransform> transform = make_transform(buildings, georef, options);
     CityJsonReport report;
-    Result<std::vector<Json>> features = build_all(buildings, georef, *transform, options, report);
-    if (!features.ok())
+    for (std::size_t b = 0; b < buildings.size() && status.ok(); ++b)
     {
-        return features.status;
+        Result<Json> feature = load_feature(buildings, b, georef, *transform, options, report);
+        if (!feature)
+        {
+            return feature.status;
+        }
+        report.vertices += (*feature)["vertices"].size();
+        status = file.append(dump(*feature) + "\n");
     }
-    std::vector<std::string> lines;
-    lines.reserve(features->size());
-    for (const Json& feature : *features)
+    if (status.ok())
     {
-        report.vertices += feature["vertices"].size();
-        lines.push_back(dump(feature));
+        status = file.commit();
     }
-    status = write_cityjson_seq_lines(path, encode_cityjson_seq_header(georef, *transform, options),
-                                      lines);
     if (!status.ok())
     {
         return status;

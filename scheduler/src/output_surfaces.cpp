@@ -393,31 +393,37 @@ Status check_lod(const LodOutput& lod, const std::string& what)
     return Status::success();
 }
 
-Status check_buildings(std::span<const BuildingOutput> buildings)
+Status check_ids(const BuildingSource& buildings)
 {
     std::unordered_set<std::string> ids;
-    for (const BuildingOutput& building : buildings)
+    for (std::size_t i = 0; i < buildings.size(); ++i)
     {
-        if (building.id.empty())
+        const std::string& id = buildings.id(i);
+        if (id.empty())
         {
             return Status::error(Errc::bad_params, "a building has an empty id");
         }
-        if (!ids.insert(building.id).second)
+        if (!ids.insert(id).second)
         {
-            return Status::error(Errc::bad_params, "building id '" + building.id + "' is repeated");
+            return Status::error(Errc::bad_params, "building id '" + id + "' is repeated");
         }
-        if (building.lods.empty())
+    }
+    return Status::success();
+}
+
+Status check_building(const BuildingOutput& building)
+{
+    if (building.lods.empty())
+    {
+        return Status::error(Errc::bad_params, "building '" + building.id + "' has no LOD");
+    }
+    for (std::size_t k = 0; k < building.lods.size(); ++k)
+    {
+        const Status status =
+            check_lod(building.lods[k], "building '" + building.id + "' LOD " + std::to_string(k));
+        if (!status.ok())
         {
-            return Status::error(Errc::bad_params, "building '" + building.id + "' has no LOD");
-        }
-        for (std::size_t k = 0; k < building.lods.size(); ++k)
-        {
-            const Status status = check_lod(
-                building.lods[k], "building '" + building.id + "' LOD " + std::to_string(k));
-            if (!status.ok())
-            {
-                return status;
-            }
+            return status;
         }
     }
     return Status::success();

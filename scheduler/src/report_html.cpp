@@ -1,7 +1,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
+#include <string_view>
+#include <unordered_set>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +14,7 @@
 
 #include "detail/report_svg.h"
 #include "detail/report_view.h"
+#include "detail/text_stream.h"
 
 namespace citylod::scheduler
 {
@@ -217,10 +221,16 @@ std::string numeric_cell(double value, const std::string& html)
     return cell(html, std::isfinite(value) ? number(value, "%.17g") : "");
 }
 
-}  // namespace
+// Where the page's text goes, piece by piece: a string, or the report file.
+using ReportTextSink = std::function<Status(std::string_view)>;
 
-Result<std::string> render_run_report(std::string_view manifest_json,
-                                      const RunReportOptions& options)
+// The page of render_run_report given to \p emit in pieces of about kReportPiece bytes: a city's
+// page holds a top view per building, too much text to build whole (parse errors come before the
+// first piece).
+constexpr std::size_t kReportPiece = std::size_t{1} << 20;
+
+Status render_run_report_to(std::string_view manifest_json, const RunReportOptions& options,
+                            const ReportTextSink& emit)
 {
     const Json manifest = Json::parse(manifest_json, nullptr, false);
     if (manifest.is_discarded() || !manifest.is_object())
@@ -366,8 +376,21 @@ Result<std::string> render_run_report(std::string_view manifest_json,
         html += "<th>top view (coarsest)</th>";
     }
     html += "<th>message</th></tr></thead><tbody>\n";
+    std::unordered_set<std::string> viewable_ids;
+    for (const RunReportView& view : options.views)
+    {
+        viewable_ids.insert(view.id);
+    }
     for (const Row& row : *rows)
     {
+        if (html.size() >= kReportPiece)
+        {
+            if (Status emitted = emit(html); !emitted)
+            {
+                return emitted;
+            }
+            html.clear();
+        }
         html += row.status == "ok" ? "<tr>" : "<tr class=\"failed\">";
         html += cell(detail::escape_html(row.id), row.id, "id");
         html += cell(detail::escape_html(row.status.empty() ? "?" : row.status), row.status, "st");
@@ -396,9 +419,7 @@ Result<std::string> render_run_report(std::string_view manifest_json,
         html += cell(detail::error_curve_svg(row.lods), "");
         if (!options.views.empty())
         {
-            const bool viewable =
-                std::any_of(options.views.begin(), options.views.end(),
-                            [&](const RunReportView& view) { return view.id == row.id; });
+            const bool viewable = viewable_ids.count(row.id) > 0;
             html += cell(viewable ? "<a href=\"#view-title\" class=\"view3d\" data-id=\"" +
                                         detail::escape_html(row.id) + "\">view</a>"
                                   : std::string("&ndash;"),
@@ -437,6 +458,25 @@ Result<std::string> render_run_report(std::string_view manifest_json,
     html += "<script>";
     html += kScript;
     html += "</script>\n</body></html>\n";
+    return emit(html);
+}
+
+}  // namespace
+
+Result<std::string> render_run_report(std::string_view manifest_json,
+                                      const RunReportOptions& options)
+{
+    std::string html;
+    Status rendered = render_run_report_to(manifest_json, options,
+                                           [&html](std::string_view piece)
+                                           {
+                                               html.append(piece);
+                                               return Status::success();
+                                           });
+    if (!rendered.ok())
+    {
+        return rendered;
+    }
     return html;
 }
 
@@ -482,12 +522,33 @@ Result<std::string> render_run_timing_script(std::string_view manifest_json)
 Status write_run_report(const std::filesystem::path& path, std::string_view manifest_json,
                         const RunReportOptions& options)
 {
-    Result<std::string> html = render_run_report(manifest_json, options);
-    if (!html.ok())
+    // Opened with the first piece, so a bad manifest is reported as before, not a folder.
+    detail::StreamedTextFile file(path);
+    bool opened = false;
+    Status written = Status::success();
+    const Status rendered = render_run_report_to(manifest_json, options,
+                                                 [&](std::string_view piece)
+                                                 {
+                                                     if (!opened)
+                                                     {
+                                                         opened = true;
+                                                         written = file.open();
+                                                     }
+                                                     if (written.ok())
+                                                     {
+                                                         written = file.append(piece);
+                                                     }
+                                                     return written;
+                                                 });
+    if (!written.ok())
     {
-        return Status::error(html.status.code, path.string() + ": " + html.status.detail);
+        return written;
     }
-    return write_file_atomic(path, *html);
+    if (!rendered.ok())
+    {
+        return Status::error(rendered.code, path.string() + ": " + rendered.detail);
+    }
+    return file.commit();
 }
 
 }  // namespace citylod::scheduler

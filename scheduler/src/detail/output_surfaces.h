@@ -13,6 +13,7 @@
 
 #include "citylod/core/status.h"
 #include "citylod/scheduler/building_output.h"
+#include "citylod/scheduler/building_source.h"
 
 namespace citylod::scheduler::detail
 {
@@ -57,8 +58,11 @@ struct SurfaceSet
 [[nodiscard]] double local_ground_z(const BuildingOutput& building, const LodOutput& lod,
                                     double georef_origin_z);
 
-//! Checks ids (non-empty, unique) and every LOD of every building.
-[[nodiscard]] Status check_buildings(std::span<const BuildingOutput> buildings);
+//! Checks the ids of \p buildings: non-empty and unique (bad_params).
+[[nodiscard]] Status check_ids(const BuildingSource& buildings);
+
+//! Checks every LOD of \p building (check_lod) and that it has one (bad_params).
+[[nodiscard]] Status check_building(const BuildingOutput& building);
 
 [[nodiscard]] Status check_surface_params(const SurfaceParams& params);
 

@@ -161,5 +161,39 @@ TEST(RunReport, DrawsTopViewsFromTheLodFiles)
     testing::cleanup(dir);
 }
 
+// A city's page is written to its file in pieces (it is too big to build whole): the pieces make
+// the bytes of the page rendered in memory, and a folder that cannot take the file leaves nothing.
+TEST(RunReport, ALargeReportIsWrittenInPiecesWithTheSameBytes)
+{
+    const auto dir = testing::temp_dir("report_pieces");
+    json manifest = sample_manifest();
+    const json building = manifest["buildings"][0];
+    constexpr std::size_t kBuildings = 1500;
+    for (std::size_t i = manifest["buildings"].size(); i < kBuildings; ++i)
+    {
+        json copy = building;
+        copy["id"] = "c" + std::to_string(i);
+        manifest["buildings"].push_back(std::move(copy));
+    }
+    const std::string text = manifest.dump();
+    Result<std::string> html = render_run_report(text);
+    ASSERT_TRUE(html.ok()) << html.status.detail;
+    const std::size_t body = html->find("<tbody>");
+    const std::size_t end = html->find("</tbody>");
+    ASSERT_LT(body, end);
+    // Rows well past the writer's first 1 MiB piece: the file is made of more than one.
+    EXPECT_GT(end, (std::size_t{1} << 20) + (std::size_t{64} << 10)) << end;
+    EXPECT_EQ(occurrences(html->substr(body, end - body), "<tr"), kBuildings);
+
+    ASSERT_TRUE(write_run_report(dir / "report.html", text).ok());
+    EXPECT_EQ(testing::read_text(dir / "report.html"), *html);
+
+    const Status missing = write_run_report(dir / "no_such_folder" / "report.html", text);
+    EXPECT_EQ(missing.code, Errc::io_error);
+    EXPECT_NE(missing.detail.find("no_such_folder"), std::string::npos) << missing.detail;
+    EXPECT_FALSE(std::filesystem::exists(dir / "no_such_folder"));
+    testing::cleanup(dir);
+}
+
 }  // namespace
 }  // namespace citylod::scheduler

@@ -15,6 +15,7 @@
 
 #include "citylod/core/status.h"
 #include "citylod/scheduler/building_output.h"
+#include "citylod/scheduler/building_source.h"
 #include "citylod/tiler/city.h"
 
 namespace citylod::scheduler
@@ -67,6 +68,15 @@ struct Tiles3dReport
 //! ids, bad option), invalid_geometry (a point the conversion refuses) or io_error naming the file.
 [[nodiscard]] Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
                                                   std::span<const BuildingOutput> buildings,
+                                                  const tiler::GeoReference& georef,
+                                                  const Tiles3dOptions& options = {});
+
+//! write_3dtiles with one building's meshes in memory at a time: the buildings' bounds first (the
+//! default origin; loading each once unless \p buildings already keeps them), then each building
+//! loaded, its tiles written and the building released. Same files and errors as the overload
+//! above given the same buildings.
+[[nodiscard]] Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
+                                                  const BuildingSource& buildings,
                                                   const tiler::GeoReference& georef,
                                                   const Tiles3dOptions& options = {});
 

@@ -15,6 +15,7 @@
 
 #include "citylod/core/status.h"
 #include "citylod/scheduler/building_output.h"
+#include "citylod/scheduler/building_source.h"
 #include "citylod/tiler/city.h"
 
 namespace citylod::scheduler
@@ -71,10 +72,25 @@ struct CityJsonReport
                                                     const tiler::GeoReference& georef,
                                                     const CityJsonOptions& options = {});
 
+//! write_cityjson with one building in memory at a time: the buildings' bounds first (loading
+//! each once, unless \p buildings already keeps them), then each building loaded, written to the
+//! file and released. Only the shared vertex list grows with the city. Same bytes and errors as
+//! the overload above given the same buildings.
+[[nodiscard]] Result<CityJsonReport> write_cityjson(const std::filesystem::path& path,
+                                                    const BuildingSource& buildings,
+                                                    const tiler::GeoReference& georef,
+                                                    const CityJsonOptions& options = {});
+
 //! CityJSONSeq (`.city.jsonl`): every feature's vertices are local to the feature and quantised
 //! with the header's transform. Same errors as write_cityjson.
 [[nodiscard]] Result<CityJsonReport> write_cityjson_seq(const std::filesystem::path& path,
                                                         std::span<const BuildingOutput> buildings,
+                                                        const tiler::GeoReference& georef,
+                                                        const CityJsonOptions& options = {});
+
+//! write_cityjson_seq with one building in memory at a time (as the write_cityjson overload).
+[[nodiscard]] Result<CityJsonReport> write_cityjson_seq(const std::filesystem::path& path,
+                                                        const BuildingSource& buildings,
                                                         const tiler::GeoReference& georef,
                                                         const CityJsonOptions& options = {});
 
