@@ -19,6 +19,7 @@
 #include "citylod/core/collapse.h"
 #include "citylod/core/filter.h"
 #include "citylod/core/segment.h"
+#include "citylod/core/simplify.h"
 #include "citylod/synth/building.h"
 
 namespace
@@ -49,8 +50,7 @@ const Prepared& prepared(double edge_m, bool noisy)
             p.mesh = building.noisy;
             auto filtered = filter(p.mesh, {});
             normals = std::move(filtered->face_normals);
-            // As simplify() does: the noise the filter removed drives plane regularization.
-            params.position_noise_m = filtered->rms_total_displacement_m;
+            params = segment_params_after_filter(params, *filtered);
         }
         else
         {

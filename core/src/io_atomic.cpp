@@ -23,19 +23,6 @@ namespace
 
 std::atomic<std::uint64_t> g_temp_counter{0};
 
-std::filesystem::path temp_path_for(const std::filesystem::path& path, int attempt)
-{
-    // Unique within the process by the counter, across processes (very likely) by the clock; a
-    // collision makes the exclusive open fail and the caller retries with another name.
-    const auto ticks =
-        static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
-    const std::uint64_t serial = g_temp_counter.fetch_add(1);
-    std::string name = "." + path.filename().string() + ".tmp-" +
-                       std::to_string(ticks % 1000000007ULL) + "-" + std::to_string(serial) + "-" +
-                       std::to_string(attempt);
-    return path.parent_path() / name;
-}
-
 Status write_error(const std::filesystem::path& path, const std::string& reason)
 {
     return Status::error(Errc::io_error, detail::in_file(path.string(), "cannot write: " + reason));
@@ -50,11 +37,10 @@ Status write_temp_for(const std::filesystem::path& path, std::string_view bytes,
     {
         return write_error(path, "not a file path");
     }
-    constexpr int kAttempts = 8;
     std::FILE* file = nullptr;
-    for (int attempt = 0; attempt < kAttempts && file == nullptr; ++attempt)
+    for (int attempt = 0; attempt < kTempPathAttempts && file == nullptr; ++attempt)
     {
-        temp = temp_path_for(path, attempt);
+        temp = temp_path_for(path, "tmp", attempt);
         file = std::fopen(temp.c_str(), "wbx");  // exclusive: never clobbers another writer's file
         if (file == nullptr && errno != EEXIST)
         {
@@ -88,6 +74,20 @@ bool same_destination(const std::filesystem::path& a, const std::filesystem::pat
 }
 
 }  // namespace
+
+std::filesystem::path temp_path_for(const std::filesystem::path& path, std::string_view kind,
+                                    int attempt)
+{
+    // Unique within the process by the counter, across processes (very likely) by the clock; a
+    // collision makes the caller's exclusive create fail and it retries with the next attempt.
+    const auto ticks =
+        static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+    const std::uint64_t serial = g_temp_counter.fetch_add(1);
+    std::string name = "." + path.filename().string() + "." + std::string(kind) + "-" +
+                       std::to_string(ticks % 1000000007ULL) + "-" + std::to_string(serial) + "-" +
+                       std::to_string(attempt);
+    return path.parent_path() / name;
+}
 
 Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes)
 {

@@ -1,16 +1,13 @@
 // write_mesh: OBJ, PLY (binary little endian by default, or ASCII) and OFF, in world coordinates
-// (point + mesh origin). Text formats print 17 significant digits, which round-trips every double;
-// PLY stores the doubles themselves. The file is serialised in memory, then written atomically.
+// (point + mesh origin). The records are io_layout.h's (17 significant digits in text, the doubles
+// themselves in binary PLY). The file is serialised in memory, then written atomically.
 
-#include <algorithm>
 #include <array>
-#include <bit>
-#include <charconv>
-#include <cstring>
 #include <string>
 #include <vector>
 
 #include "citylod/core/io.h"
+#include "citylod/core/io_layout.h"
 
 #include "detail/io_guard.h"
 #include "detail/io_text.h"
@@ -59,66 +56,24 @@ Compact compact(const Mesh& mesh)
     return out;
 }
 
-void append_double(std::string& out, double value)
+std::array<std::size_t, 3> compact_corners(const std::array<int, 3>& t)
 {
-    char buffer[32];
-    const auto result =
-        std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, 17);
-    out.append(buffer, result.ptr);
-}
-
-template <class Integer>
-void append_integer(std::string& out, Integer value)
-{
-    char buffer[24];
-    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-    out.append(buffer, result.ptr);
-}
-
-void append_point(std::string& out, const Vec3d& p)
-{
-    append_double(out, p[0]);
-    out += ' ';
-    append_double(out, p[1]);
-    out += ' ';
-    append_double(out, p[2]);
-}
-
-template <class T>
-void append_le(std::string& out, T value)
-{
-    auto bytes = std::bit_cast<std::array<char, sizeof(T)>>(value);
-    if constexpr (std::endian::native == std::endian::big)
-    {
-        std::reverse(bytes.begin(), bytes.end());
-    }
-    out.append(bytes.data(), bytes.size());
+    return {static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
+            static_cast<std::size_t>(t[2])};
 }
 
 std::string obj_bytes(const Compact& mesh)
 {
     std::string out;
     out.reserve(mesh.points.size() * 64 + mesh.triangles.size() * 32 + 64);
-    out += "# citylod mesh: ";
-    append_integer(out, mesh.points.size());
-    out += " vertices, ";
-    append_integer(out, mesh.triangles.size());
-    out += " faces\n";
+    append_obj_header(out, mesh.points.size(), mesh.triangles.size());
     for (const Vec3d& p : mesh.points)
     {
-        out += "v ";
-        append_point(out, p);
-        out += '\n';
+        append_obj_vertex(out, p);
     }
     for (const auto& t : mesh.triangles)
     {
-        out += 'f';
-        for (int v : t)
-        {
-            out += ' ';
-            append_integer(out, v + 1);
-        }
-        out += '\n';
+        append_obj_face(out, compact_corners(t));
     }
     return out;
 }
@@ -128,13 +83,13 @@ std::string off_bytes(const Compact& mesh)
     std::string out;
     out.reserve(mesh.points.size() * 62 + mesh.triangles.size() * 32 + 64);
     out += "OFF\n";
-    append_integer(out, mesh.points.size());
+    append_text_integer(out, mesh.points.size());
     out += ' ';
-    append_integer(out, mesh.triangles.size());
+    append_text_integer(out, mesh.triangles.size());
     out += " 0\n";
     for (const Vec3d& p : mesh.points)
     {
-        append_point(out, p);
+        append_text_point(out, p);
         out += '\n';
     }
     for (const auto& t : mesh.triangles)
@@ -143,7 +98,7 @@ std::string off_bytes(const Compact& mesh)
         for (int v : t)
         {
             out += ' ';
-            append_integer(out, v);
+            append_text_integer(out, v);
         }
         out += '\n';
     }
@@ -158,81 +113,21 @@ std::string ply_bytes(const Compact& mesh, const WriteOptions& options)
     const std::size_t per_face = options.binary ? 13 + 4 + 3 : 48;
     out.reserve(mesh.points.size() * (options.binary ? 24 : 62) + mesh.triangles.size() * per_face +
                 512);
-    out += "ply\nformat ";
-    out += options.binary ? "binary_little_endian" : "ascii";
-    out += " 1.0\ncomment citylod mesh, world coordinates\nelement vertex ";
-    append_integer(out, mesh.points.size());
-    out += "\nproperty double x\nproperty double y\nproperty double z\nelement face ";
-    append_integer(out, mesh.triangles.size());
-    out += "\nproperty list uchar int vertex_indices\n";
-    if (region)
-    {
-        out += "property int region\n";
-    }
-    if (color)
-    {
-        out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-    }
-    out += "end_header\n";
-
-    if (options.binary)
-    {
-        for (const Vec3d& p : mesh.points)
-        {
-            append_le(out, p[0]);
-            append_le(out, p[1]);
-            append_le(out, p[2]);
-        }
-        for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
-        {
-            out += static_cast<char>(3);
-            for (int v : mesh.triangles[f])
-            {
-                append_le(out, static_cast<std::int32_t>(v));
-            }
-            const auto source = static_cast<std::size_t>(mesh.face_source[f]);
-            if (region)
-            {
-                append_le(out, options.face_region[source]);
-            }
-            if (color)
-            {
-                for (std::uint8_t channel : options.face_color[source])
-                {
-                    out += static_cast<char>(channel);
-                }
-            }
-        }
-        return out;
-    }
+    append_ply_header(out, {.binary = options.binary,
+                            .vertices = mesh.points.size(),
+                            .faces = mesh.triangles.size(),
+                            .face_region = region,
+                            .face_color = color});
     for (const Vec3d& p : mesh.points)
     {
-        append_point(out, p);
-        out += '\n';
+        append_ply_vertex(out, options.binary, p);
     }
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
     {
-        out += '3';
-        for (int v : mesh.triangles[f])
-        {
-            out += ' ';
-            append_integer(out, v);
-        }
         const auto source = static_cast<std::size_t>(mesh.face_source[f]);
-        if (region)
-        {
-            out += ' ';
-            append_integer(out, options.face_region[source]);
-        }
-        if (color)
-        {
-            for (std::uint8_t channel : options.face_color[source])
-            {
-                out += ' ';
-                append_integer(out, static_cast<unsigned>(channel));
-            }
-        }
-        out += '\n';
+        append_ply_face(out, options.binary, compact_corners(mesh.triangles[f]),
+                        region ? &options.face_region[source] : nullptr,
+                        color ? &options.face_color[source] : nullptr);
     }
     return out;
 }

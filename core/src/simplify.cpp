@@ -80,6 +80,15 @@ Status validate(const SimplifyParams& params)
     return validate(params.collapse);
 }
 
+SegmentParams segment_params_after_filter(SegmentParams params, const FilterReport& filtered)
+{
+    if (params.position_noise_m == 0.0)
+    {
+        params.position_noise_m = filtered.rms_total_displacement_m;
+    }
+    return params;
+}
+
 Result<SimplifyReport> simplify(Mesh& mesh, const SimplifyParams& params,
                                 std::span<const LodTarget> lods,
                                 std::span<const std::uint8_t> locked_vertices,
@@ -124,13 +133,9 @@ Result<SimplifyReport> simplify(Mesh& mesh, const SimplifyParams& params,
         return cancelled;
     }
     const auto segment_start = std::chrono::steady_clock::now();
-    // The filtered surface no longer shows the noise its planes were estimated from; what the
-    // filter moved does (a caller's own value wins).
-    SegmentParams segment_params = params.segment;
-    if (params.run_filter && segment_params.position_noise_m == 0.0)
-    {
-        segment_params.position_noise_m = report.filter.rms_total_displacement_m;
-    }
+    const SegmentParams segment_params =
+        params.run_filter ? segment_params_after_filter(params.segment, report.filter)
+                          : params.segment;
     auto structure = segment(mesh, normals, segment_params);
     if (!structure)
     {

@@ -19,6 +19,8 @@ namespace
 using OrderedJson = nlohmann::ordered_json;
 
 constexpr const char* kCityFolder = "city";
+// What the PLY header says of the coordinates (docs/manifest.md, key city).
+constexpr const char* kCityFrame = "frame of the first ok tile by name (manifest city.origin)";
 
 Status bad_tile(std::size_t index, const std::string& what)
 {
@@ -175,7 +177,7 @@ Result<OrderedJson> write_city_mesh(const OrderedJson& manifest,
             auto writer = StreamedMeshFile::open(
                 out_dir / file,
                 format == config::OutputFormat::obj ? MeshFormat::obj : MeshFormat::ply,
-                config.output.ply_binary, vertices, faces);
+                config.output.ply_binary, vertices, faces, kCityFrame);
             if (!writer)
             {
                 return writer.status;

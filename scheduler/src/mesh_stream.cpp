@@ -1,11 +1,11 @@
-// The layout is write_mesh's (core/src/io_write.cpp): OBJ "v x y z" lines with 17 significant
-// digits then 1-based "f a b c" lines; PLY with double x, y, z and a uchar/int index list, binary
-// little endian or ASCII. Keeping it lets every mesh reader open the streamed files.
+// The layout is write_mesh's, written with the same record functions (citylod/core/io_layout.h):
+// OBJ "v x y z" lines with 17 significant digits then 1-based "f a b c" lines; PLY with double x,
+// y, z and a uchar/int index list, binary little endian or ASCII. Keeping it lets every mesh reader
+// open the streamed files, and read_written_mesh read them back.
 
 #include "detail/mesh_stream.h"
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <cerrno>
 #include <charconv>
@@ -16,8 +16,9 @@
 #include <string>
 #include <string_view>
 #include <system_error>
-#include <unistd.h>
 #include <utility>
+
+#include "citylod/core/io_layout.h"
 
 namespace citylod::scheduler::detail
 {
@@ -40,33 +41,6 @@ T from_le(const char* bytes)
         std::reverse(raw.begin(), raw.end());
     }
     return std::bit_cast<T>(raw);
-}
-
-template <class T>
-void append_le(std::string& out, T value)
-{
-    auto bytes = std::bit_cast<std::array<char, sizeof(T)>>(value);
-    if constexpr (std::endian::native == std::endian::big)
-    {
-        std::reverse(bytes.begin(), bytes.end());
-    }
-    out.append(bytes.data(), bytes.size());
-}
-
-void append_double(std::string& out, double value)
-{
-    char buffer[32];
-    const auto result =
-        std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, 17);
-    out.append(buffer, result.ptr);
-}
-
-template <class Integer>
-void append_integer(std::string& out, Integer value)
-{
-    char buffer[24];
-    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-    out.append(buffer, result.ptr);
 }
 
 // Whitespace-separated tokens of one line.
@@ -340,13 +314,27 @@ Result<WrittenMesh> parse_ply(const std::filesystem::path& path, std::string_vie
     return mesh;
 }
 
-std::atomic<std::uint64_t> g_serial{0};
-
-std::filesystem::path temp_name(const std::filesystem::path& path, const char* part)
+// A new file under a temporary name for \p path (core's temp_path_for), created exclusively so it
+// is never another writer's; \p temp is set only once the file is ours, so that cleaning up never
+// removes a file of someone else. nullptr with errno on failure.
+std::FILE* open_stream_temp(const std::filesystem::path& path, std::string_view kind,
+                            std::filesystem::path& temp)
 {
-    return path.parent_path() /
-           ("." + path.filename().string() + "." + part + "-" + std::to_string(::getpid()) + "-" +
-            std::to_string(g_serial.fetch_add(1)));
+    for (int attempt = 0; attempt < kTempPathAttempts; ++attempt)
+    {
+        const std::filesystem::path name = temp_path_for(path, kind, attempt);
+        std::FILE* file = std::fopen(name.c_str(), "wbx");
+        if (file != nullptr)
+        {
+            temp = name;
+            return file;
+        }
+        if (errno != EEXIST)
+        {
+            return nullptr;
+        }
+    }
+    return nullptr;
 }
 
 }  // namespace
@@ -374,7 +362,8 @@ Result<WrittenMesh> read_written_mesh(const std::filesystem::path& path)
 
 Result<StreamedMeshFile> StreamedMeshFile::open(const std::filesystem::path& path,
                                                 MeshFormat format, bool binary,
-                                                std::size_t vertices, std::size_t faces)
+                                                std::size_t vertices, std::size_t faces,
+                                                std::string_view frame)
 {
     StreamedMeshFile file;
     file.path_ = path;
@@ -391,29 +380,25 @@ Result<StreamedMeshFile> StreamedMeshFile::open(const std::filesystem::path& pat
     {
         return file.fail("more vertices than PLY's int indices hold");
     }
-    file.vertex_temp_ = temp_name(path, "tmp");
-    file.face_temp_ = temp_name(path, "faces");
-    // Exclusive: never writes into another writer's temporary file.
-    file.vertex_file_ = std::fopen(file.vertex_temp_.c_str(), "wbx");
+    file.vertex_file_ = open_stream_temp(path, "tmp", file.vertex_temp_);
     file.face_file_ =
-        file.vertex_file_ == nullptr ? nullptr : std::fopen(file.face_temp_.c_str(), "wbx");
+        file.vertex_file_ == nullptr ? nullptr : open_stream_temp(path, "faces", file.face_temp_);
     if (file.face_file_ == nullptr)
     {
-        return file.fail(std::generic_category().message(errno));
+        return file.fail(errno == EEXIST ? "no free temporary file name"
+                                         : std::generic_category().message(errno));
     }
     std::string header;
     if (format == MeshFormat::obj)
     {
-        header = "# citylod mesh: " + std::to_string(vertices) + " vertices, " +
-                 std::to_string(faces) + " faces\n";
+        append_obj_header(header, vertices, faces);
     }
     else
     {
-        header = std::string("ply\nformat ") + (binary ? "binary_little_endian" : "ascii") +
-                 " 1.0\ncomment citylod mesh, world coordinates\nelement vertex " +
-                 std::to_string(vertices) +
-                 "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
-                 std::to_string(faces) + "\nproperty list uchar int vertex_indices\nend_header\n";
+        std::string comment = "citylod mesh, ";
+        comment += frame;
+        append_ply_header(
+            header, {.binary = binary, .vertices = vertices, .faces = faces, .comment = comment});
     }
     if (std::fwrite(header.data(), 1, header.size(), file.vertex_file_) != header.size())
     {
@@ -483,46 +468,32 @@ Status StreamedMeshFile::add(const WrittenMesh& part, const Vec3d& offset)
     for (const Vec3d& point : part.points)
     {
         const Vec3d p = point + offset;
-        if (ply && binary_)
+        if (ply)
         {
-            append_le(bytes, p[0]);
-            append_le(bytes, p[1]);
-            append_le(bytes, p[2]);
-            continue;
+            append_ply_vertex(bytes, binary_, p);
         }
-        bytes += ply ? "" : "v ";
-        append_double(bytes, p[0]);
-        bytes += ' ';
-        append_double(bytes, p[1]);
-        bytes += ' ';
-        append_double(bytes, p[2]);
-        bytes += '\n';
+        else
+        {
+            append_obj_vertex(bytes, p);
+        }
     }
     if (std::fwrite(bytes.data(), 1, bytes.size(), vertex_file_) != bytes.size())
     {
         return fail(std::generic_category().message(errno));
     }
     bytes.clear();
-    // OBJ counts from 1, PLY from 0.
-    const std::size_t base = vertices_ + (ply ? 0 : 1);
     for (const auto& triangle : part.triangles)
     {
-        if (ply && binary_)
+        const std::array<std::size_t, 3> corners{vertices_ + triangle[0], vertices_ + triangle[1],
+                                                 vertices_ + triangle[2]};
+        if (ply)
         {
-            bytes += static_cast<char>(3);
-            for (std::uint32_t v : triangle)
-            {
-                append_le(bytes, static_cast<std::int32_t>(base + v));
-            }
-            continue;
+            append_ply_face(bytes, binary_, corners);
         }
-        bytes += ply ? '3' : 'f';
-        for (std::uint32_t v : triangle)
+        else
         {
-            bytes += ' ';
-            append_integer(bytes, base + v);
+            append_obj_face(bytes, corners);
         }
-        bytes += '\n';
     }
     if (std::fwrite(bytes.data(), 1, bytes.size(), face_file_) != bytes.size())
     {

@@ -1,17 +1,14 @@
 #include "detail/place_file.h"
 
-#include <atomic>
-#include <cstdint>
 #include <string>
 #include <system_error>
-#include <unistd.h>
+
+#include "citylod/core/io.h"
 
 namespace citylod::scheduler::detail
 {
 namespace
 {
-
-std::atomic<std::uint64_t> g_place_serial{0};
 
 Status place_error(const std::filesystem::path& to, const std::string& what,
                    const std::error_code& error)
@@ -29,21 +26,32 @@ Status place_file(const std::filesystem::path& from, const std::filesystem::path
     {
         return place_error(to, "cannot create its folder", error);
     }
-    // The process id and a counter keep concurrent merges and this one's files apart.
-    const std::filesystem::path temp =
-        to.parent_path() / ("." + to.filename().string() + ".place-" + std::to_string(::getpid()) +
-                            "-" + std::to_string(g_place_serial.fetch_add(1)));
-    std::filesystem::create_hard_link(from, temp, error);
-    if (error)
+    // Both the hard link and the copy refuse an existing name, so a name another merge is using
+    // is never taken over: the next name is tried instead.
+    std::filesystem::path temp;
+    for (int attempt = 0; attempt < kTempPathAttempts; ++attempt)
     {
-        // Another file system, or one without hard links.
+        temp = temp_path_for(to, "place", attempt);
         error.clear();
-        std::filesystem::copy_file(from, temp, error);
+        std::filesystem::create_hard_link(from, temp, error);
+        if (error && error != std::errc::file_exists)
+        {
+            // Another file system, or one without hard links.
+            error.clear();
+            std::filesystem::copy_file(from, temp, error);
+        }
+        if (error != std::errc::file_exists)
+        {
+            break;
+        }
     }
     std::error_code ignored;
     if (error)
     {
-        std::filesystem::remove(temp, ignored);
+        if (error != std::errc::file_exists)
+        {
+            std::filesystem::remove(temp, ignored);
+        }
         return place_error(to, "cannot copy " + from.string(), error);
     }
     std::filesystem::rename(temp, to, error);

@@ -14,6 +14,7 @@
 #include "citylod/core/filter.h"
 #include "citylod/core/io.h"
 #include "citylod/core/segment.h"
+#include "citylod/core/simplify.h"
 
 #include "cli.h"
 #include "commands.h"
@@ -130,8 +131,7 @@ int run_segment(SegmentOptions& options)
             return report_failure(filtered.status);
         }
         normals = std::move(filtered->face_normals);
-        // As simplify() does: the noise the filter removed drives plane regularization.
-        params.position_noise_m = filtered->rms_total_displacement_m;
+        params = segment_params_after_filter(params, *filtered);
         double seconds = 0.0;
         for (const double s : filtered->seconds_per_iteration)
         {

@@ -73,16 +73,13 @@ int run_split(SplitOptions& options)
         return report_failure(config.status);
     }
     const tiler::CityInputSpec spec = scheduler::city_input_spec(*config);
-    Result<std::shared_ptr<const tiler::City>> opened = tiler::City::open(spec);
+    // As `citylod run` opens it: on an arena of `threads`, so --threads 1 means one core.
+    Result<std::shared_ptr<const tiler::City>> opened = scheduler::open_city(*config);
     if (!opened)
     {
         return report_failure(opened.status);
     }
     const tiler::City& city = **opened;
-    for (const std::string& warning : city.warnings())
-    {
-        spdlog::warn("{}", warning);
-    }
     const fs::path out = config->resolve(config->output.folder);
     std::error_code ec;
     fs::create_directories(out / "buildings", ec);

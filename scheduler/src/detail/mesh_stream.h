@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <string_view>
 #include <vector>
 
 #include "citylod/core/io.h"
@@ -32,10 +33,12 @@ struct WrittenMesh
 class StreamedMeshFile
 {
 public:
-    //! \p format obj or ply; \p binary for PLY only.
+    //! \p format obj or ply; \p binary for PLY only. \p frame names the frame the points are
+    //! given in, for the PLY header's comment.
     [[nodiscard]] static Result<StreamedMeshFile> open(const std::filesystem::path& path,
                                                        MeshFormat format, bool binary,
-                                                       std::size_t vertices, std::size_t faces);
+                                                       std::size_t vertices, std::size_t faces,
+                                                       std::string_view frame);
     StreamedMeshFile(StreamedMeshFile&& other) noexcept;
     StreamedMeshFile& operator=(StreamedMeshFile&&) = delete;
     StreamedMeshFile(const StreamedMeshFile&) = delete;

@@ -50,10 +50,7 @@ Regularized segment_noisy(const Mesh& input, bool filtered, SegmentParams params
         {
             out.filter = std::move(*report);
             normals = out.filter.face_normals;
-            if (params.position_noise_m == 0.0)
-            {
-                params.position_noise_m = out.filter.rms_total_displacement_m;
-            }
+            params = segment_params_after_filter(params, out.filter);
         }
     }
     auto result = segment(out.mesh, normals, params);

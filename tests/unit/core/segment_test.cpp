@@ -12,6 +12,7 @@
 #include <tbb/global_control.h>
 
 #include "citylod/core/filter.h"
+#include "citylod/core/simplify.h"
 #include "citylod/synth/building.h"
 
 #include "segment_support.h"
@@ -46,11 +47,7 @@ Segmented run(Shape shape, double noise, double edge_m, bool filtered,
         if (report.ok())
         {
             normals = report->face_normals;
-            // As simplify() does: the noise the filter removed drives plane regularization.
-            if (used.position_noise_m == 0.0)
-            {
-                used.position_noise_m = report->rms_total_displacement_m;
-            }
+            used = segment_params_after_filter(used, *report);
         }
     }
     auto result = segment(out.mesh, normals, used);

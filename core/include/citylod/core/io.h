@@ -168,6 +168,18 @@ struct WriteOptions
 //! with the temporary file removed.
 [[nodiscard]] Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
 
+//! How many names temp_path_for gives one writer to try before it gives up.
+inline constexpr int kTempPathAttempts = 8;
+
+//! A hidden name in \p path's folder for a file that is renamed over \p path once complete (the
+//! same folder keeps the rename atomic): ".<file name>.<kind>-<clock>-<serial>-<attempt>", \p kind
+//! telling apart the temporaries of one writer. Unique within the process by a counter and across
+//! processes very likely by a clock, not certainly: create the file exclusively (fopen "wbx", a
+//! hard link) and, when the name exists, ask again with the next \p attempt, up to
+//! kTempPathAttempts. This is the name write_file_atomic and StagedFiles use.
+[[nodiscard]] std::filesystem::path temp_path_for(const std::filesystem::path& path,
+                                                  std::string_view kind, int attempt);
+
 //! The outputs of one command, written all or nothing: each write goes to a temporary file next to
 //! its destination (as write_file_atomic's), and commit() renames them all into place only once
 //! every write succeeded. Destroying an uncommitted batch removes its temporary files, so a failed

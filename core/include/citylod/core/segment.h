@@ -88,7 +88,8 @@ struct SegmentParams
     //! Standard deviation of the input's position noise, metres; 0 = the RMS of each region's
     //! interior vertices about their own plane (docs/segment.md, 4b).
     //! After filtering the regions are smooth and their RMS hides the noise the plane was estimated
-    //! from, so simplify() sets it from FilterReport::rms_total_displacement_m.
+    //! from, so simplify() sets it from FilterReport::rms_total_displacement_m
+    //! (segment_params_after_filter, simplify.h).
     double position_noise_m = 0.0;
 };
 

@@ -58,6 +58,14 @@ struct SimplifyReport
 
 [[nodiscard]] Status validate(const SimplifyParams& params);
 
+//! The segmentation parameters to use on a mesh that \p filtered smoothed: \p params with
+//! position_noise_m set to FilterReport::rms_total_displacement_m when \p params leaves it at 0.
+//! The filtered surface no longer shows the noise its planes were estimated from; what the filter
+//! moved does, and a caller's own value wins. simplify() and every filter-then-segment caller use
+//! it, so they regularize the same planes.
+[[nodiscard]] SegmentParams segment_params_after_filter(SegmentParams params,
+                                                        const FilterReport& filtered);
+
 //! Filters, segments and simplifies \p mesh in place. With \p lods, collapse.lods holds one
 //! snapshot per target (finest first) and the mesh ends at the coarsest of them (or at the collapse
 //! target if coarser).
