@@ -242,7 +242,9 @@ TEST_F(Tiles3dOutput, FailedConversionReturnsAnErrorAndLeavesNoFile)
     EXPECT_NE(report.status.detail.find("house 2"), std::string::npos) << report.status.detail;
     EXPECT_TRUE(std::filesystem::is_empty(dir));
 
-    EXPECT_EQ(write_3dtiles(dir, {}, utm_georef(), options).status.code, Errc::bad_params);
+    EXPECT_EQ(
+        write_3dtiles(dir, std::span<const BuildingOutput>{}, utm_georef(), options).status.code,
+        Errc::bad_params);
     std::vector<BuildingOutput> twins = outputs();
     twins[1].id = twins[0].id;
     EXPECT_EQ(write_3dtiles(dir, twins, utm_georef(), options).status.code, Errc::bad_params);
