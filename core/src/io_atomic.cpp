@@ -129,6 +129,39 @@ Status StagedFiles::write(const std::filesystem::path& path, std::string_view by
     return status;
 }
 
+Status StagedFiles::create_folders(const std::filesystem::path& folder)
+{
+    std::vector<std::filesystem::path> missing;
+    std::error_code ec;
+    for (std::filesystem::path at = folder; !at.empty() && !std::filesystem::exists(at, ec);
+         at = at.parent_path())
+    {
+        missing.push_back(at);
+        if (at == at.parent_path())
+        {
+            break;
+        }
+    }
+    std::filesystem::create_directories(folder, ec);
+    // Parents made before a deeper one failed are the batch's too.
+    for (auto at = missing.rbegin(); at != missing.rend(); ++at)
+    {
+        std::error_code ignored;
+        if (std::filesystem::is_directory(*at, ignored))
+        {
+            created_folders_.push_back(*at);
+        }
+    }
+    if (ec || !std::filesystem::is_directory(folder))
+    {
+        return Status::error(
+            Errc::io_error, detail::in_file(folder.string(),
+                                            "cannot create folder: " +
+                                                (ec ? ec.message() : std::string("not a folder"))));
+    }
+    return Status::success();
+}
+
 Status StagedFiles::commit()
 {
     Status status = detail::guarded(
@@ -158,6 +191,7 @@ Status StagedFiles::commit()
                 }
             }
             staged_.clear();
+            created_folders_.clear();  // they hold the committed files now
             return Status::success();
         });
     discard();
@@ -172,6 +206,17 @@ void StagedFiles::discard() noexcept
         std::filesystem::remove(staged.temp, ignored);
     }
     staged_.clear();
+    // Children first; remove() leaves a folder that is not empty (another writer's files, or
+    // files renamed into place before a commit failed).
+    for (auto folder = created_folders_.rbegin(); folder != created_folders_.rend(); ++folder)
+    {
+        std::error_code ignored;
+        if (std::filesystem::is_empty(*folder, ignored))
+        {
+            std::filesystem::remove(*folder, ignored);
+        }
+    }
+    created_folders_.clear();
 }
 
 }  // namespace citylod

@@ -1,7 +1,10 @@
 // `citylod split`: a tiled export in, every building's mesh and the tile remainders out, with an
 // index; bad inputs give one line naming the file and no output.
 
+#include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -91,6 +94,32 @@ TEST(CliSplit, MissingFootprintFileNamesIt)
     EXPECT_EQ(result.exit_code, 1);
     EXPECT_NE(result.err.find("nothere.gpkg"), std::string::npos) << result.err;
     EXPECT_EQ(testing::line_count(result.err), 1U) << result.err;
+}
+
+TEST(CliSplit, AFailedSplitLeavesNoFilesAndNoEmptyFoldersBehind)
+{
+    TempDir dir;
+    const auto city = dir.path() / "city";
+    ASSERT_EQ(
+        run_command("gen --city " + quoted(city) + " --tiles 1x2 --tile-size 30 --edge 2", dir)
+            .exit_code,
+        0);
+    const auto out = dir.path() / "out";
+    // The index cannot be put in place, so nothing of the split may be.
+    std::filesystem::create_directories(out / "split.json");
+    const auto result = run_command("-q split --input " + quoted(city) + " --out " + quoted(out) +
+                                        " --footprints " + quoted(city / "footprints.geojson"),
+                                    dir);
+    EXPECT_EQ(result.exit_code, 1);
+    EXPECT_EQ(testing::line_count(result.err), 1U) << result.err;
+    EXPECT_NE(result.err.find("split.json"), std::string::npos) << result.err;
+    std::vector<std::string> left;
+    for (const auto& entry : std::filesystem::directory_iterator(out))
+    {
+        left.push_back(entry.path().filename().string());
+    }
+    EXPECT_EQ(left, std::vector<std::string>{"split.json"}) << "no buildings/ or remainders/";
+    EXPECT_TRUE(std::filesystem::is_empty(out / "split.json"));
 }
 
 }  // namespace

@@ -81,16 +81,17 @@ int run_split(SplitOptions& options)
     }
     const tiler::City& city = **opened;
     const fs::path out = config->resolve(config->output.folder);
-    std::error_code ec;
-    fs::create_directories(out / "buildings", ec);
-    if (!options.no_remainders)
+    // The meshes are put in place with split.json, or not at all: a folder never holds a partial
+    // split that its index does not describe, and a failed split leaves no empty folders.
+    StagedFiles files;
+    Status created = files.create_folders(out / "buildings");
+    if (created && !options.no_remainders)
     {
-        fs::create_directories(out / "remainders", ec);
+        created = files.create_folders(out / "remainders");
     }
-    if (ec)
+    if (!created)
     {
-        return report_failure(Status::error(
-            Errc::io_error, out.string() + ": cannot create folder: " + ec.message()));
+        return report_failure(created);
     }
     const std::string extension = "." + options.format;
     const tiler::GeoReference& georef = city.georeference();
@@ -104,9 +105,6 @@ int run_split(SplitOptions& options)
     index["weld_tolerance_m"] = city.weld_tolerance_m();
     index["warnings"] = city.warnings();
     index["buildings"] = nlohmann::ordered_json::array();
-    // The meshes are put in place with split.json, or not at all: a folder never holds a partial
-    // split that its index does not describe.
-    StagedFiles files;
     std::set<std::string> used;
     std::size_t failed = 0;
     for (std::size_t i = 0; i < city.buildings().size(); ++i)

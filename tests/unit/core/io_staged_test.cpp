@@ -109,5 +109,51 @@ TEST(StagedFiles, AMeshWithBadOptionsDiscardsTheBatch)
     EXPECT_TRUE(dir.entries().empty());
 }
 
+TEST(StagedFiles, FoldersMadeForAnUncommittedBatchGoWithIt)
+{
+    const io_test::ScratchDir dir;
+    std::filesystem::create_directory(dir / "existing");
+    {
+        StagedFiles files;
+        ASSERT_TRUE(files.create_folders(dir / "out" / "buildings").ok());
+        ASSERT_TRUE(files.create_folders(dir / "existing" / "remainders").ok());
+        EXPECT_TRUE(std::filesystem::is_directory(dir / "out" / "buildings"));
+        ASSERT_TRUE(files.write(dir / "out" / "buildings" / "a.obj", "x").ok());
+    }
+    EXPECT_EQ(dir.entries(), std::vector<std::string>{"existing"})
+        << "the batch's own folders are removed, a folder that was there stays";
+    EXPECT_TRUE(std::filesystem::is_empty(dir / "existing"));
+}
+
+TEST(StagedFiles, ACommittedBatchKeepsItsFoldersAndAFolderInUseIsNeverRemoved)
+{
+    const io_test::ScratchDir dir;
+    {
+        StagedFiles files;
+        ASSERT_TRUE(files.create_folders(dir / "out" / "buildings").ok());
+        ASSERT_TRUE(files.write(dir / "out" / "buildings" / "a.obj", "x").ok());
+        ASSERT_TRUE(files.commit().ok());
+    }
+    EXPECT_EQ(io_test::read_all(dir / "out" / "buildings" / "a.obj"), "x");
+    {
+        StagedFiles files;
+        ASSERT_TRUE(files.create_folders(dir / "other").ok());
+        dir.write("other/someone-elses.txt", "y");  // written while the batch was open
+    }
+    EXPECT_EQ(io_test::read_all(dir / "other" / "someone-elses.txt"), "y");
+}
+
+TEST(StagedFiles, AFolderThatCannotBeMadeNamesItself)
+{
+    const io_test::ScratchDir dir;
+    dir.write("file.txt", "not a folder");
+    StagedFiles files;
+    const std::filesystem::path blocked = dir / "file.txt" / "buildings";
+    const Status status = files.create_folders(blocked);
+    EXPECT_EQ(status.code, Errc::io_error);
+    EXPECT_EQ(status.detail.rfind(blocked.string() + ": ", 0), 0U) << status.detail;
+    EXPECT_EQ(dir.entries(), std::vector<std::string>{"file.txt"});
+}
+
 }  // namespace
 }  // namespace citylod

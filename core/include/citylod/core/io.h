@@ -200,10 +200,15 @@ public:
     //! write_mesh into the batch: same formats, options and errors; the batch is discarded on one.
     [[nodiscard]] Status write_mesh(const Mesh& mesh, const std::filesystem::path& path,
                                     const WriteOptions& options = {});
+    //! Creates \p folder and its missing parents for the batch's files. The folders it had to
+    //! create belong to the batch: discarding it removes those left empty, so a failed command
+    //! leaves no empty folders behind either. \return io_error naming \p folder.
+    [[nodiscard]] Status create_folders(const std::filesystem::path& folder);
     //! Renames every staged file into place, in the order written. \return io_error naming the
     //! destination that could not be replaced; the remaining temporary files are removed.
     [[nodiscard]] Status commit();
-    //! Removes every temporary file; no destination is touched.
+    //! Removes every temporary file and the batch's own folders that are empty; no destination
+    //! is touched.
     void discard() noexcept;
 
     [[nodiscard]] std::size_t size() const { return staged_.size(); }
@@ -215,6 +220,7 @@ private:
         std::filesystem::path target;
     };
     std::vector<Staged> staged_;
+    std::vector<std::filesystem::path> created_folders_;  // parents before children
 };
 
 }  // namespace citylod
