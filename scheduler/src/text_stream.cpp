@@ -1,20 +1,12 @@
 #include "detail/text_stream.h"
 
-#include <atomic>
 #include <cerrno>
-#include <cstdint>
 #include <system_error>
-#include <unistd.h>
+
+#include "citylod/core/io.h"
 
 namespace citylod::scheduler::detail
 {
-namespace
-{
-
-std::atomic<std::uint64_t> g_text_stream_serial{0};
-
-}  // namespace
-
 StreamedTextFile::~StreamedTextFile()
 {
     discard();
@@ -47,17 +39,23 @@ Status StreamedTextFile::open()
     {
         return fail("not a file path");
     }
-    // The process id and a counter make the name unique; the exclusive open never takes over
-    // another writer's file.
-    temp_ = path_.parent_path() /
-            ("." + path_.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-             std::to_string(g_text_stream_serial.fetch_add(1)));
-    file_ = std::fopen(temp_.c_str(), "wbx");
+    // The same temporary names as every other atomic write of the tool; the exclusive create never
+    // takes over another writer's file.
+    for (int attempt = 0; attempt < kTempPathAttempts && file_ == nullptr; ++attempt)
+    {
+        temp_ = temp_path_for(path_, "tmp", attempt);
+        file_ = std::fopen(temp_.c_str(), "wbx");
+        if (file_ == nullptr && errno != EEXIST)
+        {
+            break;
+        }
+    }
     if (file_ == nullptr)
     {
         const int error = errno;
         temp_.clear();  // not ours: another writer's, or none was made
-        return fail(std::generic_category().message(error));
+        return fail(error == EEXIST ? "no free temporary file name"
+                                    : std::generic_category().message(error));
     }
     return Status::success();
 }
