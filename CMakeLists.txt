@@ -43,13 +43,6 @@ if(CITYLOD_FUZZ)
     add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# The git hash goes into --version and manifests so outputs can be traced to the code that made them.
-execute_process(COMMAND git -C ${CMAKE_CURRENT_SOURCE_DIR} rev-parse --short=12 HEAD
-                OUTPUT_VARIABLE CITYLOD_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT CITYLOD_GIT_HASH)
-    set(CITYLOD_GIT_HASH "unknown")
-endif()
-
 add_subdirectory(core)
 add_subdirectory(tools/synth)
 if(NOT CITYLOD_CORE_ONLY)

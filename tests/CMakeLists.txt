@@ -68,6 +68,13 @@ if(NOT CITYLOD_CORE_ONLY)
     add_subdirectory(integration)
 endif()
 
+# The version outputs carry follows every commit and edit (cmake/GitVersion.cmake).
+add_test(NAME build.git_version
+         COMMAND ${CMAKE_COMMAND} -DSCRIPT=${PROJECT_SOURCE_DIR}/cmake/GitVersion.cmake
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/git_version_test -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/build/git_version_test.cmake)
+set_tests_properties(build.git_version PROPERTIES LABELS "unit" TIMEOUT 60)
+
 # The dependency rule of the architecture, checked on the sources (label lint).
 add_test(NAME lint.layering COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-layering.sh)
 set_tests_properties(lint.layering PROPERTIES LABELS "lint" TIMEOUT 60)
