@@ -73,6 +73,60 @@ bool same_destination(const std::filesystem::path& a, const std::filesystem::pat
            std::filesystem::absolute(b).lexically_normal();
 }
 
+// What a destination held before its batch was put in place.
+struct PreviousFile
+{
+    bool existed = false;
+    std::filesystem::path kept;  // a second name (hard link) of it; empty when none could be made
+};
+
+// Keeps the file at \p target under a second name, so it survives being replaced. A file system
+// that cannot link leaves \p kept empty: that file cannot be put back.
+PreviousFile keep_previous(const std::filesystem::path& target)
+{
+    PreviousFile previous;
+    std::error_code ec;
+    previous.existed = std::filesystem::exists(target, ec);
+    if (!previous.existed || !std::filesystem::is_regular_file(target, ec))
+    {
+        return previous;
+    }
+    for (int attempt = 0; attempt < kTempPathAttempts; ++attempt)
+    {
+        std::filesystem::path kept = temp_path_for(target, "old", attempt);
+        std::filesystem::create_hard_link(target, kept, ec);
+        if (!ec)
+        {
+            previous.kept = std::move(kept);
+            break;
+        }
+        if (ec != std::errc::file_exists)
+        {
+            break;
+        }
+    }
+    return previous;
+}
+
+// Undoes one rename of a batch: the previous file goes back (by a rename, so readers never see the
+// destination missing), or the new file goes when there was none before.
+void restore_previous(const std::filesystem::path& target, PreviousFile& previous) noexcept
+{
+    std::error_code ec;
+    if (!previous.existed)
+    {
+        std::filesystem::remove(target, ec);
+    }
+    else if (!previous.kept.empty())
+    {
+        std::filesystem::rename(previous.kept, target, ec);
+        if (!ec)
+        {
+            previous.kept.clear();
+        }
+    }
+}
+
 }  // namespace
 
 std::filesystem::path temp_path_for(const std::filesystem::path& path, std::string_view kind,
@@ -178,18 +232,41 @@ Status StagedFiles::commit()
                     return write_error(staged.target, std::generic_category().message(EISDIR));
                 }
             }
+            // Each destination there already is kept under a second name (a hard link) until
+            // the batch is in place, so a rename failing half-way can put back the files renamed
+            // before it.
+            std::vector<PreviousFile> previous(staged_.size());
+            for (std::size_t k = 0; k < staged_.size(); ++k)
+            {
+                previous[k] = keep_previous(staged_[k].target);
+            }
+            const auto drop_previous = [&previous]()
+            {
+                for (const PreviousFile& file : previous)
+                {
+                    std::error_code ignored;
+                    if (!file.kept.empty())
+                    {
+                        std::filesystem::remove(file.kept, ignored);
+                    }
+                }
+            };
             for (std::size_t k = 0; k < staged_.size(); ++k)
             {
                 std::error_code ec;
                 std::filesystem::rename(staged_[k].temp, staged_[k].target, ec);
                 if (ec)
                 {
-                    // Those already renamed are in place: discard() must not remove their names.
-                    staged_.erase(staged_.begin(),
-                                  staged_.begin() + static_cast<std::ptrdiff_t>(k));
-                    return write_error(staged_.front().target, ec.message());
+                    const Status failed = write_error(staged_[k].target, ec.message());
+                    for (std::size_t j = 0; j < k; ++j)
+                    {
+                        restore_previous(staged_[j].target, previous[j]);
+                    }
+                    drop_previous();
+                    return failed;
                 }
             }
+            drop_previous();
             staged_.clear();
             created_folders_.clear();  // they hold the committed files now
             return Status::success();

@@ -109,6 +109,37 @@ TEST(StagedFiles, AMeshWithBadOptionsDiscardsTheBatch)
     EXPECT_TRUE(dir.entries().empty());
 }
 
+TEST(StagedFiles, ARenameFailingHalfWayPutsBackWhatWasRenamedBeforeIt)
+{
+    const io_test::ScratchDir dir;
+    dir.write("a.json", "old a");
+    std::filesystem::create_directory(dir / "sub");
+    StagedFiles files;
+    ASSERT_TRUE(files.write(dir / "a.json", "new a").ok());
+    ASSERT_TRUE(files.write(dir / "c.json", "new c").ok());
+    ASSERT_TRUE(files.write(dir / "sub" / "b.json", "new b").ok());
+    // The last file's temporary goes away with its folder: its rename fails after the others'.
+    std::filesystem::remove_all(dir / "sub");
+    const Status status = files.commit();
+    EXPECT_EQ(status.code, Errc::io_error);
+    EXPECT_EQ(status.detail.rfind((dir / "sub" / "b.json").string() + ": ", 0), 0U)
+        << status.detail;
+    EXPECT_EQ(dir.entries(), std::vector<std::string>{"a.json"})
+        << "c.json is gone again, and no temporary or kept copy is left";
+    EXPECT_EQ(io_test::read_all(dir / "a.json"), "old a");
+}
+
+TEST(StagedFiles, ACommitLeavesNoKeptCopyOfTheFilesItReplaced)
+{
+    const io_test::ScratchDir dir;
+    dir.write("a.json", "old a");
+    StagedFiles files;
+    ASSERT_TRUE(files.write(dir / "a.json", "new a").ok());
+    ASSERT_TRUE(files.commit().ok());
+    EXPECT_EQ(dir.entries(), std::vector<std::string>{"a.json"});
+    EXPECT_EQ(io_test::read_all(dir / "a.json"), "new a");
+}
+
 TEST(StagedFiles, FoldersMadeForAnUncommittedBatchGoWithIt)
 {
     const io_test::ScratchDir dir;

@@ -183,9 +183,11 @@ inline constexpr int kTempPathAttempts = 8;
 //! The outputs of one command, written all or nothing: each write goes to a temporary file next to
 //! its destination (as write_file_atomic's), and commit() renames them all into place only once
 //! every write succeeded. Destroying an uncommitted batch removes its temporary files, so a failed
-//! write leaves every destination as it was. A rename that fails during commit() (after the
-//! earlier ones are in place) is reported; the destinations are checked first so that only an
-//! I/O error at that point, not a folder or a repeated path, can get there.
+//! write leaves every destination as it was. The destinations are checked first (a folder or a
+//! repeated path is refused before any rename), and a rename that still fails during commit()
+//! puts back the files renamed before it (kept under a hard link meanwhile; a file system without
+//! hard links keeps the new file there). Only a crash in the middle of commit() can leave part of
+//! a batch.
 class StagedFiles
 {
 public:
@@ -205,7 +207,8 @@ public:
     //! leaves no empty folders behind either. \return io_error naming \p folder.
     [[nodiscard]] Status create_folders(const std::filesystem::path& folder);
     //! Renames every staged file into place, in the order written. \return io_error naming the
-    //! destination that could not be replaced; the remaining temporary files are removed.
+    //! destination that could not be replaced; the files already renamed are put back as they
+    //! were and the remaining temporary files are removed.
     [[nodiscard]] Status commit();
     //! Removes every temporary file and the batch's own folders that are empty; no destination
     //! is touched.
