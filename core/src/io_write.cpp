@@ -113,11 +113,13 @@ std::string ply_bytes(const Compact& mesh, const WriteOptions& options)
     const std::size_t per_face = options.binary ? 13 + 4 + 3 : 48;
     out.reserve(mesh.points.size() * (options.binary ? 24 : 62) + mesh.triangles.size() * per_face +
                 512);
-    append_ply_header(out, {.binary = options.binary,
-                            .vertices = mesh.points.size(),
-                            .faces = mesh.triangles.size(),
-                            .face_region = region,
-                            .face_color = color});
+    append_ply_header(
+        out, {.binary = options.binary,
+              .vertices = mesh.points.size(),
+              .faces = mesh.triangles.size(),
+              .face_region = region,
+              .face_color = color,
+              .comment = options.ply_comment.empty() ? PlyLayout{}.comment : options.ply_comment});
     for (const Vec3d& p : mesh.points)
     {
         append_ply_vertex(out, options.binary, p);

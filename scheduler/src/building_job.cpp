@@ -350,6 +350,7 @@ private:
                     folder + "/lod" + std::to_string(k) + config::extension(format);
                 WriteOptions options;
                 options.binary = config_.output.ply_binary;
+                options.ply_comment = "citylod mesh, building frame (manifest buildings[].origin)";
                 const Status written =
                     format == config::OutputFormat::glb
                         ? write_glb(lod_mesh, lods[k].face_region, settings_.out_dir / file,

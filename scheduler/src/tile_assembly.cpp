@@ -222,6 +222,7 @@ TileOutcome assemble_one(const config::RunConfig& config, const tiler::City& cit
                     folder + "/lod" + std::to_string(k) + config::extension(format);
                 WriteOptions options;
                 options.binary = config.output.ply_binary;
+                options.ply_comment = "citylod mesh, tile frame (manifest tiles[].origin)";
                 const Status written =
                     format == config::OutputFormat::glb
                         ? write_glb(merged, {}, out_dir / file,

@@ -85,6 +85,54 @@ TEST(CityMesh, ShardsMergeIntoTheSameWholeRunMeshAsALocalRun)
               *without_timing(testing::read_text(dir / "local/manifest.json")));
 }
 
+// A PLY's header says which origin its coordinates are relative to: a reader adding the wrong
+// one would put the mesh kilometres off.
+TEST(CityMesh, EveryPlyHeaderNamesItsFrame)
+{
+    TempDir dir;
+    const TestCity city(dir.path(), buildings(), TestCity::local_georeference(), true);
+    auto config = city_mesh_config(dir / "out");
+    config.output.formats = {config::OutputFormat::ply};
+    config.output.ply_binary = true;
+    ASSERT_TRUE(run_city(config, city, quiet_context()).ok());
+    const json manifest = manifest_of(config.output.folder);
+    const auto header_of = [&](const json& file)
+    {
+        const std::string text = testing::read_text(config.output.folder / file.get<std::string>());
+        return text.substr(0, text.find("end_header"));
+    };
+    std::size_t checked = 0;
+    for (const auto& building : manifest["buildings"])
+    {
+        for (const auto& lod : building["lods"])
+        {
+            EXPECT_NE(header_of(lod["file"]).find("comment citylod mesh, building frame"),
+                      std::string::npos)
+                << lod["file"];
+            ++checked;
+        }
+    }
+    for (const auto& tile : manifest["tiles"])
+    {
+        for (const auto& lod : tile["lods"])
+        {
+            if (!lod["file"].is_null())
+            {
+                EXPECT_NE(header_of(lod["file"]).find("comment citylod mesh, tile frame"),
+                          std::string::npos)
+                    << lod["file"];
+                ++checked;
+            }
+        }
+    }
+    for (const auto& lod : manifest["city"]["lods"])
+    {
+        EXPECT_NE(header_of(lod["file"]).find("frame of the first ok tile"), std::string::npos);
+        ++checked;
+    }
+    EXPECT_GT(checked, 3U);
+}
+
 TEST(CityMesh, AsciiAndBinaryPlyHoldTheSameMesh)
 {
     TempDir dir;

@@ -154,6 +154,9 @@ struct WriteOptions
     std::span<const std::int32_t> face_region = {};
     //! Optional per-face red/green/blue (PLY only), indexed like face_region.
     std::span<const std::array<std::uint8_t, 3>> face_color = {};
+    //! PLY only: the header's comment, saying which frame the coordinates are in for a caller
+    //! that wrote them relative to some origin of its own; empty: world coordinates.
+    std::string_view ply_comment = {};
 };
 
 //! Writes world coordinates (points + mesh_origin) of the non-deleted elements. PLY writes doubles;
