@@ -23,6 +23,15 @@ using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
 
+// A coarse generated tiled export of the given COLUMNSxROWS tiles in dir/city; empty on failure.
+std::filesystem::path small_city(const TempDir& dir, const std::string& tiles)
+{
+    const auto city = dir.path() / "city";
+    const auto gen = run_command(
+        "gen --city " + quoted(city) + " --tiles " + tiles + " --tile-size 30 --edge 2", dir);
+    return gen.exit_code == 0 ? city : std::filesystem::path();
+}
+
 TEST(CliSplit, WritesEveryBuildingOfATiledExport)
 {
     TempDir dir;
@@ -82,11 +91,8 @@ TEST(CliSplit, MissingGeoreferenceIsOneLineNamingTheInputAndWritesNothing)
 TEST(CliSplit, MissingFootprintFileNamesIt)
 {
     TempDir dir;
-    const auto city = dir.path() / "city";
-    ASSERT_EQ(
-        run_command("gen --city " + quoted(city) + " --tiles 1x1 --tile-size 30 --edge 2", dir)
-            .exit_code,
-        0);
+    const auto city = small_city(dir, "1x1");
+    ASSERT_FALSE(city.empty());
     const auto result =
         run_command("split --input " + quoted(city) + " --out " + quoted(dir.path() / "out") +
                         " --footprints " + quoted(dir.path() / "nothere.gpkg"),
@@ -99,11 +105,8 @@ TEST(CliSplit, MissingFootprintFileNamesIt)
 TEST(CliSplit, AFailedSplitLeavesNoFilesAndNoEmptyFoldersBehind)
 {
     TempDir dir;
-    const auto city = dir.path() / "city";
-    ASSERT_EQ(
-        run_command("gen --city " + quoted(city) + " --tiles 1x2 --tile-size 30 --edge 2", dir)
-            .exit_code,
-        0);
+    const auto city = small_city(dir, "1x2");
+    ASSERT_FALSE(city.empty());
     const auto out = dir.path() / "out";
     // The index cannot be put in place, so nothing of the split may be.
     std::filesystem::create_directories(out / "split.json");
