@@ -76,15 +76,15 @@ CollapseEngine::CollapseEngine(Mesh& mesh, const Structure& structure, const Col
 void CollapseEngine::mark_stale(EdgeHandle e)
 {
     const auto ei = static_cast<std::uint32_t>(e.idx());
-    stale_[ei] = 1;
-    refused_[ei] = 0;
+    edge_state_[ei].stale = 1;
+    edge_state_[ei].refused = 0;
     heap_.set(ei, key_bound(e));
 }
 
 bool CollapseEngine::refresh(EdgeHandle e)
 {
     const auto ei = static_cast<std::uint32_t>(e.idx());
-    stale_[ei] = 0;
+    edge_state_[ei].stale = 0;
     const Candidate candidate = evaluate(e);
     ++report_.evaluations;
     if (!candidate.valid)
@@ -101,7 +101,7 @@ bool CollapseEngine::refresh(EdgeHandle e)
         defer(e);
         return false;
     }
-    placement_[ei] = candidate.position;
+    edge_state_[ei].placement = candidate.position;
     if (heap_.empty() || heap_.precedes_top(candidate.cost, ei))
     {
         return true;
@@ -113,9 +113,9 @@ bool CollapseEngine::refresh(EdgeHandle e)
 void CollapseEngine::defer(EdgeHandle e)
 {
     const auto ei = static_cast<std::size_t>(e.idx());
-    if (refused_[ei] == 0)
+    if (edge_state_[ei].refused == 0)
     {
-        refused_[ei] = 1;
+        edge_state_[ei].refused = 1;
         deferred_.push_back(e.idx());
     }
 }
@@ -233,15 +233,13 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
     max_error_m_ = params_.max_error_m;
     build_quadrics();
     heap_.reset(mesh_.n_edges());
-    refused_.assign(mesh_.n_edges(), 0);
-    stale_.assign(mesh_.n_edges(), 0);
-    placement_.assign(mesh_.n_edges(), Vec3d(0, 0, 0));
+    edge_state_.assign(mesh_.n_edges(), EdgeState{Vec3d(0, 0, 0), 0, 0});
     // Every edge starts at its key bound and is evaluated when it first reaches the top: the order
     // is the one of eager evaluation, but edges merged away before their turn are never evaluated.
     for (auto e : mesh_.edges())
     {
         heap_.push_unordered(static_cast<std::uint32_t>(e.idx()), key_bound(e));
-        stale_[static_cast<std::size_t>(e.idx())] = 1;
+        edge_state_[static_cast<std::size_t>(e.idx())].stale = 1;
     }
     heap_.heapify();
 
@@ -297,11 +295,11 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
             {
                 continue;  // merged away by a neighbouring collapse (apply removes the usual ones)
             }
-            if (stale_[ei] != 0 && !refresh(e))
+            if (edge_state_[ei].stale != 0 && !refresh(e))
             {
                 continue;
             }
-            const Vec3d p = placement_[ei];
+            const Vec3d p = edge_state_[ei].placement;
             const HalfedgeHandle h = check(e, p);
             if (!h.is_valid())
             {
@@ -329,7 +327,8 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
             for (int index : retry)
             {
                 const EdgeHandle e(index);
-                if (!collapse_.deleted(e) && refused_[static_cast<std::size_t>(index)] != 0)
+                if (!collapse_.deleted(e) &&
+                    edge_state_[static_cast<std::size_t>(index)].refused != 0)
                 {
                     mark_stale(e);
                 }

@@ -3,7 +3,7 @@
 //   of Photogrammetry and Remote Sensing 173 (2021), section 3.1: eq. (1) face normals, eq. (2)-(3)
 //   bilateral normal filtering over an adaptive neighbourhood, eq. (5) vertex update.
 // Hot loops index flat arrays only; nothing here allocates except normal_dispersion_deg's scratch
-// on its first use.
+// on its first use and neighbourhood_normals (once per filter call).
 
 #include "detail/filter_sweeps.h"
 
@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "detail/filter_blocks.h"
 #include "detail/filter_exp.h"
@@ -507,35 +508,81 @@ namespace
 // smoothing is kept.
 constexpr int kFoldHalvings = 3;
 
-[[nodiscard]] Vec3d corner_cross(std::span<const Vec3d> points,
-                                 const std::array<std::uint32_t, 3>& c)
+// A face's cross product (p1 - p0) x (p2 - p0), written out: OpenMesh's vector operators are not
+// inlined at -O2, and these loops run over every face several times per iteration. Same operations
+// in the same order as OpenMesh's, so the bits are the same.
+struct CornerCross
+{
+    double x;
+    double y;
+    double z;
+};
+
+[[nodiscard]] inline CornerCross corner_cross(std::span<const Vec3d> points,
+                                              const std::array<std::uint32_t, 3>& c)
 {
     const Vec3d& p0 = points[c[0]];
-    return OpenMesh::cross(points[c[1]] - p0, points[c[2]] - p0);
+    const Vec3d& p1 = points[c[1]];
+    const Vec3d& p2 = points[c[2]];
+    const double ax = p1[0] - p0[0];
+    const double ay = p1[1] - p0[1];
+    const double az = p1[2] - p0[2];
+    const double bx = p2[0] - p0[0];
+    const double by = p2[1] - p0[1];
+    const double bz = p2[2] - p0[2];
+    return {ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx};
 }
+
+[[nodiscard]] inline double dot_with(const CornerCross& a, const Vec3d& n)
+{
+    return a.x * n[0] + a.y * n[1] + a.z * n[2];
+}
+
+// Bits of the fold flags: folded by the current move, and agreed with the reference in the state
+// before the move (which does not change while the move is undone, so it is computed once).
+constexpr std::uint8_t kFoldedBit = 1U;
+constexpr std::uint8_t kAgreedBeforeBit = 2U;
 
 }  // namespace
 
 void neighbourhood_normals(const FilterTopology& topology, std::span<const Vec3d> points,
                            std::span<Vec3d> out)
 {
+    // Each face's cross product once, then the sums over the faces around each corner: the same
+    // values added in the same order as computing them per visit.
+    std::vector<CornerCross> crosses(topology.n_faces);
     for_each_block(topology.n_faces,
                    [&](std::size_t begin, std::size_t end, std::size_t)
                    {
                        for (std::size_t f = begin; f != end; ++f)
                        {
-                           Vec3d sum(0.0, 0.0, 0.0);
+                           crosses[f] = topology.face_alive[f] != 0
+                                            ? corner_cross(points, topology.corners[f])
+                                            : CornerCross{0.0, 0.0, 0.0};
+                       }
+                   });
+    for_each_block(topology.n_faces,
+                   [&](std::size_t begin, std::size_t end, std::size_t)
+                   {
+                       for (std::size_t f = begin; f != end; ++f)
+                       {
+                           double sx = 0.0;
+                           double sy = 0.0;
+                           double sz = 0.0;
                            if (topology.face_alive[f] != 0)
                            {
                                for (const std::uint32_t v : topology.corners[f])
                                {
                                    for (const std::uint32_t g : topology.faces_of_vertex(v))
                                    {
-                                       sum += corner_cross(points, topology.corners[g]);
+                                       const CornerCross& c = crosses[g];
+                                       sx += c.x;
+                                       sy += c.y;
+                                       sz += c.z;
                                    }
                                }
                            }
-                           out[f] = sum;
+                           out[f] = Vec3d(sx, sy, sz);
                        }
                    });
 }
@@ -555,22 +602,26 @@ bool unfold_vertex_moves(const FilterTopology& topology, std::span<const Vec3d> 
                            bool block_folded = false;
                            for (std::size_t f = begin; f != end; ++f)
                            {
-                               folded[f] = 0;
                                const Vec3d& n = reference[f];
                                if (topology.face_alive[f] == 0 || !has_normal(n))
                                {
+                                   folded[f] = 0;
                                    continue;
                                }
                                const auto& c = topology.corners[f];
                                // A face that already disagreed with its neighbourhood (a noise
                                // spike) is not folded by this move; the filter may yet turn it
                                // back.
-                               if (OpenMesh::dot(corner_cross(out, c), n) <= 0.0 &&
-                                   OpenMesh::dot(corner_cross(in, c), n) > 0.0)
+                               const bool agreed_before =
+                                   pass == 0 ? dot_with(corner_cross(in, c), n) > 0.0
+                                             : (folded[f] & kAgreedBeforeBit) != 0;
+                               std::uint8_t flags = agreed_before ? kAgreedBeforeBit : 0U;
+                               if (agreed_before && dot_with(corner_cross(out, c), n) <= 0.0)
                                {
-                                   folded[f] = 1;
+                                   flags |= kFoldedBit;
                                    block_folded = true;
                                }
+                               folded[f] = flags;
                            }
                            if (block_folded)
                            {
@@ -593,11 +644,15 @@ bool unfold_vertex_moves(const FilterTopology& topology, std::span<const Vec3d> 
                                bool touches_fold = false;
                                for (const std::uint32_t f : topology.faces_of_vertex(v))
                                {
-                                   touches_fold = touches_fold || folded[f] != 0;
+                                   touches_fold = touches_fold || (folded[f] & kFoldedBit) != 0;
                                }
                                if (touches_fold)
                                {
-                                   out[v] = in[v] + (out[v] - in[v]) * keep;
+                                   const Vec3d& p = in[v];
+                                   Vec3d& q = out[v];
+                                   q = Vec3d(p[0] + (q[0] - p[0]) * keep,
+                                             p[1] + (q[1] - p[1]) * keep,
+                                             p[2] + (q[2] - p[2]) * keep);
                                }
                            }
                        });

@@ -193,11 +193,17 @@ private:
     std::vector<std::uint8_t> locked_;
     std::vector<Quadric> quadrics_;
     std::vector<double> weight_;  // quadrics_[v].weight, packed: key_bound reads it for many edges
-    std::vector<int> vertex_region_;     // region summary per vertex, see kNoRegion
-    std::vector<std::uint8_t> refused_;  // 1 while the edge waits in deferred_
-    std::vector<std::uint8_t> stale_;    // 1: a collapse changed the edge since its evaluation
+    std::vector<int> vertex_region_;  // region summary per vertex, see kNoRegion
+    // What the loop keeps per edge, in one 32-byte record: a popped or re-marked edge costs one
+    // cache miss instead of one per array.
+    struct alignas(32) EdgeState
+    {
+        Vec3d placement;
+        std::uint8_t stale;    // 1: a collapse changed the edge since its evaluation
+        std::uint8_t refused;  // 1 while the edge waits in deferred_
+    };
+    std::vector<EdgeState> edge_state_;
     std::vector<int> deferred_;
-    std::vector<Vec3d> placement_;
     IndexedHeap heap_;
     LinkCondition link_;
     TopologicalCollapse collapse_;

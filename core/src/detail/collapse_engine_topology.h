@@ -94,25 +94,12 @@ public:
         {
             return false;
         }
-        next_stamp();
-        for_each_outgoing(
-            mesh, v1,
-            [&](HalfedgeHandle g)
-            { mark_[static_cast<std::size_t>(mesh.to_vertex_handle(g).idx())] = stamp_; });
-        bool shared = false;
-        for_each_outgoing(
-            mesh, v0,
-            [&](HalfedgeHandle g)
-            {
-                const VertexHandle u = mesh.to_vertex_handle(g);
-                shared = shared ||
-                         (mark_[static_cast<std::size_t>(u.idx())] == stamp_ && u != vl && u != vr);
-            });
-        if (shared)
+        if (rings_share_a_vertex(mesh, v0, v1, vl, vr))
         {
             return false;
         }
-        if (left_face && right_face && closes_a_tetrahedron(mesh, v0, v1, vl, vr))
+        if (left_face && right_face && may_close_a_tetrahedron(mesh, h, vr) &&
+            closes_a_tetrahedron(mesh, v0, v1, vl, vr))
         {
             return false;
         }
@@ -121,6 +108,73 @@ public:
     }
 
 private:
+    //! Whether the one-rings of v0 and v1 share a vertex other than vl and vr. The ring of v1 is
+    //! held in a small local array when it fits (it nearly always does): marks in a per-vertex
+    //! array are a cache miss per ring vertex on a large mesh.
+    bool rings_share_a_vertex(const Mesh& mesh, VertexHandle v0, VertexHandle v1, VertexHandle vl,
+                              VertexHandle vr)
+    {
+        constexpr int kLocalRing = 48;
+        int ring[kLocalRing];
+        int size = 0;
+        bool fits = true;
+        for_each_outgoing(mesh, v1,
+                          [&](HalfedgeHandle g)
+                          {
+                              if (size < kLocalRing)
+                              {
+                                  ring[size++] = mesh.to_vertex_handle(g).idx();
+                              }
+                              else
+                              {
+                                  fits = false;
+                              }
+                          });
+        bool shared = false;
+        if (fits)
+        {
+            for_each_outgoing(mesh, v0,
+                              [&](HalfedgeHandle g)
+                              {
+                                  const VertexHandle u = mesh.to_vertex_handle(g);
+                                  if (shared || u == vl || u == vr)
+                                  {
+                                      return;
+                                  }
+                                  for (int k = 0; k < size; ++k)
+                                  {
+                                      shared = shared || ring[k] == u.idx();
+                                  }
+                              });
+            return shared;
+        }
+        next_stamp();
+        for_each_outgoing(
+            mesh, v1,
+            [&](HalfedgeHandle g)
+            { mark_[static_cast<std::size_t>(mesh.to_vertex_handle(g).idx())] = stamp_; });
+        for_each_outgoing(
+            mesh, v0,
+            [&](HalfedgeHandle g)
+            {
+                const VertexHandle u = mesh.to_vertex_handle(g);
+                shared = shared ||
+                         (mark_[static_cast<std::size_t>(u.idx())] == stamp_ && u != vl && u != vr);
+            });
+        return shared;
+    }
+
+    //! A necessary condition of closes_a_tetrahedron, in O(1): its face (vl, vr, v0) holds the
+    //! halfedge v0 -> vl, which (edges being unique between two vertices) is the one opposite
+    //! h's face's halfedge vl -> v0, so the face across that halfedge has vr as its third vertex.
+    //! Spares the walk around vl for nearly every edge.
+    static bool may_close_a_tetrahedron(const Mesh& mesh, HalfedgeHandle h, VertexHandle vr)
+    {
+        const HalfedgeHandle across = mesh.opposite_halfedge_handle(mesh.prev_halfedge_handle(h));
+        return mesh.face_handle(across).is_valid() &&
+               mesh.to_vertex_handle(mesh.next_halfedge_handle(across)) == vr;
+    }
+
     //! The edge vl-vr lies in the links of both ends when its two faces are (vl, vr, v0) and
     //! (vl, vr, v1): a tetrahedron, or a tetrahedral cap on a larger mesh. The shared-vertex test
     //! does not see this edge part of the link condition, and the collapse would leave two

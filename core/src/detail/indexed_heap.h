@@ -6,9 +6,14 @@
 // that go up are only recorded, and the entry is moved down when it reaches the top: pop() still
 // returns exactly the element a heap with eager updates would, but most updates (after a collapse
 // the edges around it mostly get dearer) cost O(1) instead of a sift through cold memory. Entries
-// hold their key next to the element, and the four children of a node share a cache line.
+// hold their key next to the element, and the four children of a node share a cache line (the
+// array is placed so that they do); walks down prefetch the grandchildren, walks up the ancestors,
+// since the lower levels of a heap of millions of entries are cache (and TLB) misses.
 
+#include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <vector>
 
 namespace citylod::detail
@@ -19,28 +24,31 @@ class IndexedHeap
 public:
     void reset(std::size_t elements)
     {
-        position_.assign(elements, kAbsent);
-        key_.assign(elements, 0.0);
-        heap_.clear();
-        heap_.reserve(elements);
+        slot_.assign(elements, Slot{0.0, kAbsent});
+        // Entry 0 sits kLeadEntries before a line boundary: the children 4k+1 .. 4k+4 of node k
+        // then fill exactly one line.
+        storage_.reset(static_cast<Entry*>(::operator new(
+            (elements + kLeadEntries + 1) * sizeof(Entry), std::align_val_t(kLine))));
+        heap_ = storage_.get() + kLeadEntries;
+        size_ = 0;
     }
 
-    [[nodiscard]] bool empty() const { return heap_.empty(); }
+    [[nodiscard]] bool empty() const { return size_ == 0; }
     [[nodiscard]] bool contains(std::uint32_t element) const
     {
-        return position_[element] != kAbsent;
+        return slot_[element].position != kAbsent;
     }
 
     //! Inserts the element or changes its key.
     void set(std::uint32_t element, double key)
     {
-        key_[element] = key;
-        const std::uint32_t at = position_[element];
+        slot_[element].key = key;
+        const std::uint32_t at = slot_[element].position;
         if (at == kAbsent)
         {
-            const auto end = static_cast<std::uint32_t>(heap_.size());
-            heap_.push_back({key, element});
-            position_[element] = end;
+            const std::uint32_t end = size_++;
+            heap_[end] = {key, element};
+            slot_[element].position = end;
             sift_up(end);
             return;
         }
@@ -55,14 +63,14 @@ public:
     //! Adds an element without ordering the heap: call heapify() before the next pop or set.
     void push_unordered(std::uint32_t element, double key)
     {
-        key_[element] = key;
-        position_[element] = static_cast<std::uint32_t>(heap_.size());
-        heap_.push_back({key, element});
+        slot_[element].key = key;
+        slot_[element].position = size_;
+        heap_[size_++] = {key, element};
     }
 
     void heapify()
     {
-        const auto size = static_cast<std::uint32_t>(heap_.size());
+        const std::uint32_t size = size_;
         for (std::uint32_t at = size / kArity + 1; at-- > 0;)
         {
             if (at < size)
@@ -74,20 +82,19 @@ public:
 
     void remove(std::uint32_t element)
     {
-        const std::uint32_t at = position_[element];
+        const std::uint32_t at = slot_[element].position;
         if (at == kAbsent)
         {
             return;
         }
-        position_[element] = kAbsent;
-        const Entry last = heap_.back();
-        heap_.pop_back();
+        slot_[element].position = kAbsent;
+        const Entry last = heap_[--size_];
         if (last.element != element)
         {
             heap_[at] = last;
-            position_[last.element] = at;
+            slot_[last.element].position = at;
             sift_up(at);
-            sift_down(position_[last.element]);
+            sift_down(slot_[last.element].position);
         }
     }
 
@@ -95,32 +102,32 @@ public:
     [[nodiscard]] bool precedes_top(double key, std::uint32_t element)
     {
         settle_top();
-        return before({key, element}, heap_.front());
+        return before({key, element}, heap_[0]);
     }
 
     //! Removes and returns the element of smallest (key, index).
     std::uint32_t pop()
     {
         settle_top();
-        const std::uint32_t element = heap_.front().element;
-        position_[element] = kAbsent;
-        const Entry last = heap_.back();
-        heap_.pop_back();
-        if (!heap_.empty())
+        const std::uint32_t element = heap_[0].element;
+        slot_[element].position = kAbsent;
+        const Entry last = heap_[--size_];
+        if (size_ > 0)
         {
             // Floyd: walk the hole at the root down to a leaf along the smaller children, then put
             // the last entry there and sift it up (it rarely moves: it came from the bottom).
-            const auto size = static_cast<std::uint32_t>(heap_.size());
+            const std::uint32_t size = size_;
             std::uint32_t at = 0;
             while (kArity * at + 1 < size)
             {
+                prefetch_grandchildren(at, size);
                 const std::uint32_t best = smallest_child(at, size);
                 heap_[at] = heap_[best];
-                position_[heap_[at].element] = at;
+                slot_[heap_[at].element].position = at;
                 at = best;
             }
             heap_[at] = last;
-            position_[last.element] = at;
+            slot_[last.element].position = at;
             sift_up(at);
         }
         return element;
@@ -130,21 +137,54 @@ private:
     // Brings recorded key increases in until the top entry holds its element's key.
     void settle_top()
     {
-        while (heap_.front().key < key_[heap_.front().element])
+        while (heap_[0].key < slot_[heap_[0].element].key)
         {
-            heap_.front().key = key_[heap_.front().element];
+            heap_[0].key = slot_[heap_[0].element].key;
             sift_down(0);
         }
     }
 
     static constexpr std::uint32_t kAbsent = 0xffffffffU;
     static constexpr std::uint32_t kArity = 4;
+    static constexpr std::size_t kLine = 64;
 
     struct Entry
     {
         double key;
         std::uint32_t element;
     };
+    static_assert(kArity * sizeof(Entry) == kLine);
+    static constexpr std::size_t kLeadEntries = kLine / sizeof(Entry) - 1;
+
+    struct AlignedDelete
+    {
+        void operator()(Entry* p) const { ::operator delete(p, std::align_val_t(kLine)); }
+    };
+
+    // The lines of the children of at's children (each child's four children are one line).
+    void prefetch_grandchildren(std::uint32_t at, std::uint32_t size) const
+    {
+        const std::uint64_t first = kArity * (kArity * static_cast<std::uint64_t>(at) + 1) + 1;
+        for (std::uint64_t k = 0; k < kArity; ++k)
+        {
+            const std::uint64_t g = first + kArity * k;
+            if (g < size)
+            {
+                __builtin_prefetch(heap_ + g);
+            }
+        }
+    }
+
+    // The lines of at's ancestors below the levels that stay in cache anyway.
+    void prefetch_ancestors(std::uint32_t at) const
+    {
+        constexpr std::uint32_t kCachedNodes = 1U << 14;
+        while (at >= kCachedNodes)
+        {
+            at = (at - 1) / kArity;
+            __builtin_prefetch(heap_ + at);
+        }
+    }
 
     [[nodiscard]] static bool before(const Entry& a, const Entry& b)
     {
@@ -153,6 +193,7 @@ private:
 
     void sift_up(std::uint32_t at)
     {
+        prefetch_ancestors(at);
         const Entry entry = heap_[at];
         while (at > 0)
         {
@@ -162,11 +203,11 @@ private:
                 break;
             }
             heap_[at] = heap_[parent];
-            position_[heap_[at].element] = at;
+            slot_[heap_[at].element].position = at;
             at = parent;
         }
         heap_[at] = entry;
-        position_[entry.element] = at;
+        slot_[entry.element].position = at;
     }
 
     // The smallest child of a node that has children.
@@ -188,25 +229,35 @@ private:
     void sift_down(std::uint32_t at)
     {
         const Entry entry = heap_[at];
-        const auto size = static_cast<std::uint32_t>(heap_.size());
+        const std::uint32_t size = size_;
         while (kArity * at + 1 < size)
         {
+            prefetch_grandchildren(at, size);
             const std::uint32_t best = smallest_child(at, size);
             if (!before(heap_[best], entry))
             {
                 break;
             }
             heap_[at] = heap_[best];
-            position_[heap_[at].element] = at;
+            slot_[heap_[at].element].position = at;
             at = best;
         }
         heap_[at] = entry;
-        position_[entry.element] = at;
+        slot_[entry.element].position = at;
     }
 
-    std::vector<std::uint32_t> position_;
-    std::vector<double> key_;  // each element's current key; heap entries may hold a lower one
-    std::vector<Entry> heap_;
+    // Per element, its current key (heap entries may hold a lower one) and its place in the heap,
+    // side by side: an update reads both.
+    struct Slot
+    {
+        double key;
+        std::uint32_t position;
+    };
+    std::vector<Slot> slot_;
+    std::unique_ptr<Entry, AlignedDelete>
+        storage_;            // uninitialised: entries are written before read
+    Entry* heap_ = nullptr;  // storage_ + kLeadEntries
+    std::uint32_t size_ = 0;
 };
 
 }  // namespace citylod::detail
