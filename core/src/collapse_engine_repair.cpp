@@ -1,22 +1,36 @@
 // The collapse engine's last step: faces turned over against the surface they stand for are
-// removed, by collapsing one of their edges into an endpoint.
+// removed, by collapsing one of their edges into an endpoint, or by flipping one of their edges.
 //
 // The main loop limits how far a face turns per collapse, but a face that was already turned over
 // when the collapse started (a fold the filter left at a crease) may survive it, several collapses
 // within the limit may add up to a fold, and the snap moves vertices once more. Collapsing an
 // edge of such a face into one of its ends removes it and its neighbour across that edge without
 // moving any other vertex; it is applied only when no other face turns over or degenerates.
+//
+// A fold turned by more than 90 degrees whose every such collapse would exceed the collapse's
+// largest quadric error (a crease vertex removed, or an LOD taken before costly collapses began)
+// gets a second chance: the collapse or edge flip that moves the surface around it least, within
+// a quarter of the mean edge (docs/reliability.md, geometry robustness).
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <vector>
 
+#include "detail/closest_point.h"
 #include "detail/collapse_engine.h"
 
 namespace citylod::detail
 {
 namespace
 {
+
+// How far a fold's second-chance repair may move the surface, in mean edges. Chosen by us: half
+// an edge left 3 folds instead of 9 in the half-way LODs of the synthetic shapes other than the
+// tower but cost dormers 30% seed 1 23% of its Hausdorff distance; a quarter kept every Hausdorff
+// distance within 1.2% (docs/reliability.md).
+constexpr double kFoldMoveRatio = 0.25;
 
 V3 face_normal(const Mesh& mesh, FaceHandle f)
 {
@@ -25,6 +39,54 @@ V3 face_normal(const Mesh& mesh, FaceHandle f)
     const V3 b = load(mesh.point(mesh.to_vertex_handle(h)));
     const V3 c = load(mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h))));
     return cross(b - a, c - a);
+}
+
+struct RepairTriangle
+{
+    Vec3d a;
+    Vec3d b;
+    Vec3d c;
+};
+
+// One way of the local surface change: the largest distance of the corners, edge midpoints and
+// centroids of \p from to the nearest triangle of \p to.
+double fold_sampled_distance(const std::vector<RepairTriangle>& from,
+                             const std::vector<RepairTriangle>& to)
+{
+    double largest = 0.0;
+    for (const RepairTriangle& t : from)
+    {
+        const Vec3d samples[7] = {t.a,
+                                  t.b,
+                                  t.c,
+                                  (t.a + t.b) * 0.5,
+                                  (t.b + t.c) * 0.5,
+                                  (t.c + t.a) * 0.5,
+                                  (t.a + t.b + t.c) / 3.0};
+        for (const Vec3d& s : samples)
+        {
+            double nearest = std::numeric_limits<double>::max();
+            for (const RepairTriangle& u : to)
+            {
+                nearest = std::min(
+                    nearest, (s - closest_point_on_triangle(s, u.a, u.b, u.c).point).sqrnorm());
+            }
+            largest = std::max(largest, nearest);
+        }
+    }
+    return std::sqrt(largest);
+}
+
+// How far the surface moves when triangles \p before become \p after: both ways, so that a new
+// face swinging out counts as much as a removed spike.
+double fold_surface_move(const std::vector<RepairTriangle>& before,
+                         const std::vector<RepairTriangle>& after)
+{
+    if (before.empty() || after.empty())
+    {
+        return std::numeric_limits<double>::max();
+    }
+    return std::max(fold_sampled_distance(before, after), fold_sampled_distance(after, before));
 }
 
 }  // namespace
@@ -51,10 +113,13 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
     const double error_bound = report_.max_error_m;
     const auto turned = [&](FaceHandle f, const V3& n)
     { return face_turned(mesh.property(regions, f), f, n); };
+    std::vector<RepairTriangle> old_fan;
+    std::vector<RepairTriangle> new_fan;
     // Collapsing h keeps to(h) where it is; every other face around from(h) gets to(h) as its
     // corner and must stay non-degenerate, keep its side, and not become turned (one turned already
-    // may stay so: its own removal comes in its turn).
-    const auto collapse_ok = [&](HalfedgeHandle h)
+    // may stay so: its own removal comes in its turn). With \p moved, the quadric bound gives way
+    // to the surface move, returned there: the caller bounds it.
+    const auto collapse_ok = [&](HalfedgeHandle h, double* moved)
     {
         const VertexHandle from = mesh.from_vertex_handle(h);
         const EdgeHandle e = mesh.edge_handle(h);
@@ -67,7 +132,7 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
         // must not cut a corner off the building. (The kept vertex's quadric does not gain the
         // removed one's here: the repair removes few vertices, far apart.)
         const Quadric q = quadric(from) + quadric(mesh.to_vertex_handle(h));
-        if (q.error_m(mesh.point(mesh.to_vertex_handle(h))) > error_bound)
+        if (moved == nullptr && q.error_m(mesh.point(mesh.to_vertex_handle(h))) > error_bound)
         {
             return false;
         }
@@ -76,60 +141,197 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
         const V3 p = load(mesh.point(mesh.to_vertex_handle(h)));
         const V3 m = load(mesh.point(from));
         bool ok = true;
+        old_fan.clear();
+        new_fan.clear();
         for_each_outgoing(
             mesh, from,
             [&](HalfedgeHandle g)
             {
                 const FaceHandle f = mesh.face_handle(g);
-                if (!ok || !f.is_valid() || f == fl || f == fr)
+                if (!ok || !f.is_valid())
                 {
                     return;
                 }
                 const V3 a = load(mesh.point(mesh.to_vertex_handle(g)));
                 const V3 b = load(mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(g))));
+                if (moved != nullptr)
+                {
+                    old_fan.push_back({to_vec(m), to_vec(a), to_vec(b)});
+                }
+                if (f == fl || f == fr)
+                {
+                    return;
+                }
                 const V3 after = cross(a - p, b - p);
                 const V3 before = cross(a - m, b - m);
                 ok = triangle_quality(p, a, b) >= kMinQuality && dot(after, before) > 0.0 &&
                      (!turned(f, after) || turned(f, before));
+                if (moved != nullptr)
+                {
+                    new_fan.push_back({to_vec(p), to_vec(a), to_vec(b)});
+                }
             });
+        if (ok && moved != nullptr)
+        {
+            *moved = fold_surface_move(old_fan, new_fan);
+        }
         return ok;
     };
-    std::size_t removed = 0;
-    for (int pass = 0; pass < 4; ++pass)
+    // Flipping the edge of h = (a -> b) in face f = (a, b, c), its opposite in g = (b, a, d),
+    // makes (a, d, c) and (b, c, d). Both must be non-degenerate and not turned, a grouped one with
+    // the region of f or of g, whichever it fits (a fold across a crease), an ungrouped one against
+    // the reference normals of both. No vertex moves, so locks and borders are kept.
+    struct FlipPlan
     {
-        std::size_t this_pass = 0;
-        for (auto f : mesh.faces())
+        int region_adc = -1;
+        int region_bcd = -1;
+        double move = 0.0;
+    };
+    const auto flip_ok = [&](HalfedgeHandle h, FlipPlan& plan)
+    {
+        const EdgeHandle e = mesh.edge_handle(h);
+        if (mesh.is_boundary(e) || !mesh.is_flip_ok(e))
         {
-            if (mesh.status(f).deleted() || !turned(f, face_normal(mesh, f)))
+            return false;
+        }
+        const HalfedgeHandle o = mesh.opposite_halfedge_handle(h);
+        const FaceHandle f = mesh.face_handle(h);
+        const FaceHandle g = mesh.face_handle(o);
+        const Vec3d& a = mesh.point(mesh.from_vertex_handle(h));
+        const Vec3d& b = mesh.point(mesh.to_vertex_handle(h));
+        const Vec3d& c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+        const Vec3d& d = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(o)));
+        if (triangle_quality(load(a), load(d), load(c)) < kMinQuality ||
+            triangle_quality(load(b), load(c), load(d)) < kMinQuality)
+        {
+            return false;
+        }
+        const int rf = mesh.property(regions, f);
+        const int rg = mesh.property(regions, g);
+        const auto fits = [&](const V3& n, int& chosen)
+        {
+            for (const int r : {rf, rg})
             {
-                continue;
-            }
-            // Shortest edge first, each in both directions: the least surface goes with the face.
-            const HalfedgeHandle h0 = mesh.halfedge_handle(f);
-            std::array<HalfedgeHandle, 3> sides = {h0, mesh.next_halfedge_handle(h0),
-                                                   mesh.prev_halfedge_handle(h0)};
-            std::stable_sort(sides.begin(), sides.end(),
-                             [&](HalfedgeHandle a, HalfedgeHandle b) {
-                                 return mesh.calc_edge_sqr_length(a) < mesh.calc_edge_sqr_length(b);
-                             });
-            for (const HalfedgeHandle side : sides)
-            {
-                const HalfedgeHandle choice = collapse_ok(side) ? side
-                                              : collapse_ok(mesh.opposite_halfedge_handle(side))
-                                                  ? mesh.opposite_halfedge_handle(side)
-                                                  : HalfedgeHandle();
-                if (choice.is_valid())
+                if (use_structure_ && r >= 0 && !leans_off(r, n, sqrnorm(n)))
                 {
-                    collapse(choice);
-                    ++this_pass;
-                    break;
+                    chosen = r;
+                    return true;
                 }
             }
-        }
-        removed += this_pass;
-        if (this_pass == 0)
+            chosen = -1;
+            return (rf < 0 || rg < 0 || !use_structure_) && !turned_over(f, n) &&
+                   !turned_over(g, n);
+        };
+        if (!fits(cross(load(d) - load(a), load(c) - load(a)), plan.region_adc) ||
+            !fits(cross(load(c) - load(b), load(d) - load(b)), plan.region_bcd))
         {
-            break;
+            return false;
+        }
+        plan.move = fold_surface_move({{a, b, c}, {b, a, d}}, {{a, d, c}, {b, c, d}});
+        return true;
+    };
+    // Shortest edge first, each in both directions: the least surface goes with the face.
+    const auto remove_within_error = [&](FaceHandle f)
+    {
+        const HalfedgeHandle h0 = mesh.halfedge_handle(f);
+        std::array<HalfedgeHandle, 3> sides = {h0, mesh.next_halfedge_handle(h0),
+                                               mesh.prev_halfedge_handle(h0)};
+        std::stable_sort(sides.begin(), sides.end(),
+                         [&](HalfedgeHandle a, HalfedgeHandle b)
+                         { return mesh.calc_edge_sqr_length(a) < mesh.calc_edge_sqr_length(b); });
+        for (const HalfedgeHandle side : sides)
+        {
+            const HalfedgeHandle choice =
+                collapse_ok(side, nullptr) ? side
+                : collapse_ok(mesh.opposite_halfedge_handle(side), nullptr)
+                    ? mesh.opposite_halfedge_handle(side)
+                    : HalfedgeHandle();
+            if (choice.is_valid())
+            {
+                collapse(choice);
+                return true;
+            }
+        }
+        return false;
+    };
+    // The second chance, for folds turned by more than 90 degrees (against their region's plane,
+    // or, ungrouped, since the collapse started): the collapse or flip that moves the surface
+    // least, if within move_bound.
+    const double move_bound = kFoldMoveRatio * mean_edge_m_;
+    const auto remove_fold = [&](FaceHandle f)
+    {
+        const V3 n = face_normal(mesh, f);
+        const int r = mesh.property(regions, f);
+        if (use_structure_ && r >= 0 && dot(n, region_normal_[static_cast<std::size_t>(r)]) > 0.0)
+        {
+            return false;
+        }
+        const HalfedgeHandle h0 = mesh.halfedge_handle(f);
+        HalfedgeHandle best_collapse;
+        HalfedgeHandle best_flip;
+        FlipPlan best_plan;
+        double best_move = move_bound;
+        for (const HalfedgeHandle side :
+             {h0, mesh.next_halfedge_handle(h0), mesh.prev_halfedge_handle(h0)})
+        {
+            for (const HalfedgeHandle h : {side, mesh.opposite_halfedge_handle(side)})
+            {
+                double moved = 0.0;
+                if (collapse_ok(h, &moved) && moved <= best_move)
+                {
+                    best_move = moved;
+                    best_collapse = h;
+                    best_flip = HalfedgeHandle();
+                }
+            }
+            FlipPlan plan;
+            if (flip_ok(side, plan) && plan.move < best_move)
+            {
+                best_move = plan.move;
+                best_flip = side;
+                best_plan = plan;
+                best_collapse = HalfedgeHandle();
+            }
+        }
+        if (best_collapse.is_valid())
+        {
+            collapse(best_collapse);
+            return true;
+        }
+        if (!best_flip.is_valid())
+        {
+            return false;
+        }
+        const VertexHandle a = mesh.from_vertex_handle(best_flip);
+        const FaceHandle g = mesh.face_handle(mesh.opposite_halfedge_handle(best_flip));
+        mesh.flip(mesh.edge_handle(best_flip));
+        // Each new face takes the region planned for its triangle, whichever handle it got.
+        bool f_has_a = false;
+        for_each_outgoing(mesh, a,
+                          [&](HalfedgeHandle k) { f_has_a = f_has_a || mesh.face_handle(k) == f; });
+        mesh.property(regions, f_has_a ? f : g) = best_plan.region_adc;
+        mesh.property(regions, f_has_a ? g : f) = best_plan.region_bcd;
+        return true;
+    };
+    std::size_t removed = 0;
+    for (const bool second_chance : {false, true})
+    {
+        for (int pass = 0; pass < 4; ++pass)
+        {
+            std::size_t this_pass = 0;
+            for (auto f : mesh.faces())
+            {
+                if (mesh.status(f).deleted() || !turned(f, face_normal(mesh, f)))
+                {
+                    continue;
+                }
+                this_pass += (second_chance ? remove_fold(f) : remove_within_error(f)) ? 1U : 0U;
+            }
+            removed += this_pass;
+            if (this_pass == 0)
+            {
+                break;
+            }
         }
     }
     return removed;

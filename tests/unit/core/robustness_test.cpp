@@ -6,9 +6,11 @@
 //   snapshots of simplify) has no face turned by more than 90 degrees against the reference
 //   surface around it. Not met everywhere yet, hence disabled: the collapse removes the faces
 //   still turned over when it ends (CollapseParams::remove_turned_faces,
-//   core/src/collapse_engine_repair.cpp), which leaves 13 in 8 of the 63 cases instead of 64 in
-//   14 (folds at the dormers' and the tower's creases at 30% noise, the dome, one on the block and
-//   one on b9_mesh, whose removal would exceed the collapse's largest error);
+//   core/src/collapse_engine_repair.cpp), within its largest quadric error or, for folds, by the
+//   collapse or edge flip that moves the surface least (by a quarter edge at most). Left: 9 faces
+//   in the final outputs of 5 cases (the tower at 15% and 30% noise, the dormers at 30%, the dome
+//   at 30% and b9_mesh) and 23 in the half-way LODs of 11 cases, whose every removal would move
+//   the surface further or turn or flatten another face;
 // - DISABLED_FilterAndSegmentTurnNoFaceOver: the same for the intermediate meshes of filter and
 //   segment. Not guaranteed: the filter's fold guard keeps eq. (5) from turning a face over
 //   against the input's surface in one step, but faces where creases meet (dormers, the tower's

@@ -108,8 +108,9 @@ struct CollapseReport
     std::size_t degenerate_faces_repaired = 0;
     //! Collapses made without the region constraints, after they alone blocked an explicit target.
     std::size_t relaxed_collapses = 0;
-    //! Edges collapsed after the main loop to remove faces turned over against their region's
-    //! plane (or, ungrouped, against their normal before the collapse); docs/reliability.md.
+    //! Edges collapsed or flipped after the main loop to remove faces turned over against their
+    //! region's plane (or, ungrouped, against their normal before the collapse);
+    //! docs/reliability.md.
     std::size_t turned_faces_removed = 0;
     double max_error_m =
         0.0;  //!< largest quadric error (RMS plane distance) of an applied collapse
