@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace citylod::detail
@@ -98,10 +99,12 @@ bool CollapseEngine::refresh(EdgeHandle e)
         {
             ++report_.rejected.region;
         }
+        cost_[ei] = std::numeric_limits<double>::infinity();
         defer(e);
         return false;
     }
     edge_state_[ei].placement = candidate.position;
+    cost_[ei] = candidate.cost;
     if (heap_.empty() || heap_.precedes_top(candidate.cost, ei))
     {
         return true;
@@ -117,6 +120,9 @@ void CollapseEngine::defer(EdgeHandle e)
     {
         edge_state_[ei].refused = 1;
         deferred_.push_back(e.idx());
+        const HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
+        refused_near_[static_cast<std::size_t>(mesh_.from_vertex_handle(h).idx())] = 1;
+        refused_near_[static_cast<std::size_t>(mesh_.to_vertex_handle(h).idx())] = 1;
     }
 }
 
@@ -169,7 +175,54 @@ void CollapseEngine::apply(HalfedgeHandle h, const Vec3d& p, double error_m)
     {
         update_region_summary(vr, right_loss);
     }
-    for_each_outgoing(mesh_, to, [&](HalfedgeHandle g) { mark_stale(mesh_.edge_handle(g)); });
+    // An edge is refused for the faces around its two ends (flips, slivers, the link condition),
+    // and moving `to` changed those of every neighbour of `to`: their refused edges get another
+    // turn (requeue_refused_of).
+    for_each_outgoing(mesh_, to,
+                      [&](HalfedgeHandle g)
+                      {
+                          mark_stale(mesh_.edge_handle(g));
+                          const VertexHandle n = mesh_.to_vertex_handle(g);
+                          if (refused_near_[static_cast<std::size_t>(n.idx())] != 0)
+                          {
+                              requeue_refused_of(n, n == vl || n == vr);
+                          }
+                      });
+}
+
+void CollapseEngine::requeue_refused_of(VertexHandle v, bool lost_face)
+{
+    // Left waiting for the next round, a refused edge may have become valid while the heap applies
+    // collapses many times dearer: on the block's ground sheet the greedy loop cut three corners
+    // off (errors of 3.5-4 m) while ground vertices that cost nothing waited. Its cost depends on
+    // its ends alone and stays exact, so it goes back at that cost and is only checked again when
+    // it is the cheapest. A vertex that lost a face may have lost a region too: its edges are
+    // evaluated again.
+    bool still_refused = false;
+    for_each_outgoing(mesh_, v,
+                      [&](HalfedgeHandle k)
+                      {
+                          const EdgeHandle e = mesh_.edge_handle(k);
+                          const auto ei = static_cast<std::uint32_t>(e.idx());
+                          if (edge_state_[ei].refused == 0)
+                          {
+                              return;
+                          }
+                          if (lost_face)
+                          {
+                              mark_stale(e);
+                          }
+                          else if (std::isfinite(cost_[ei]))
+                          {
+                              edge_state_[ei].refused = 0;
+                              heap_.set(ei, cost_[ei]);
+                          }
+                          else
+                          {
+                              still_refused = true;  // no valid placement: its ends must change
+                          }
+                      });
+    refused_near_[static_cast<std::size_t>(v.idx())] = still_refused ? 1 : 0;
 }
 
 void CollapseEngine::store_reference_normals()
@@ -234,6 +287,8 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
     build_quadrics();
     heap_.reset(mesh_.n_edges());
     edge_state_.assign(mesh_.n_edges(), EdgeState{Vec3d(0, 0, 0), 0, 0});
+    cost_.assign(mesh_.n_edges(), std::numeric_limits<double>::infinity());
+    refused_near_.assign(mesh_.n_vertices(), 0);
     // Every edge starts at its key bound and is evaluated when it first reaches the top: the order
     // is the one of eager evaluation, but edges merged away before their turn are never evaluated.
     for (auto e : mesh_.edges())
@@ -313,9 +368,10 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
             take_due_snapshots();
         }
     };
-    // Refused collapses wait for the next round: once the heap runs dry they are evaluated again
-    // with their updated cost, as long as the previous round changed the mesh. Re-queuing them
-    // after every neighbouring collapse instead makes flat regions (where every cost is ~0) thrash.
+    // Refused collapses also wait for the next round: once the heap runs dry they are evaluated
+    // again with their updated cost, as long as the previous round changed the mesh. Re-evaluating
+    // them after every neighbouring collapse instead makes flat regions (where every cost is ~0)
+    // thrash; apply() only puts them back at their unchanged cost (requeue_refused_of).
     const auto rounds = [&]
     {
         drain();

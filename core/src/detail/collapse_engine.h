@@ -151,6 +151,9 @@ private:
     // edge: an edge queued with it pops no later than with its true key.
     [[nodiscard]] double key_bound(EdgeHandle e) const;
     void defer(EdgeHandle e);
+    // Gives the refused edges of \p v another turn after a collapse moved one of its neighbours;
+    // \p lost_face: the collapse removed one of its faces.
+    void requeue_refused_of(VertexHandle v, bool lost_face);
     // Queues an edge at its key bound, to be evaluated when it is next popped: the edges around a
     // collapse, and refused edges given another round.
     void mark_stale(EdgeHandle e);
@@ -203,6 +206,9 @@ private:
         std::uint8_t refused;  // 1 while the edge waits in deferred_
     };
     std::vector<EdgeState> edge_state_;
+    std::vector<double> cost_;  // heap key of the edge's placement (infinity: no valid placement)
+    // 1: the vertex may have a refused edge (set by defer, cleared when its edges are requeued)
+    std::vector<std::uint8_t> refused_near_;
     std::vector<int> deferred_;
     IndexedHeap heap_;
     LinkCondition link_;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include "citylod/core/metrics.h"
 #include "citylod/core/simplify.h"
 #include "citylod/synth/building.h"
 
@@ -302,6 +303,38 @@ class SimplifyShapes : public ::testing::TestWithParam<Shape>
 {
 };
 
+// The truth of the block (four touching houses on a ground sheet with an open border) needs
+// exactly 2 x planes vertices. Refused edges that their neighbours' collapses made valid again
+// used to wait for the heap to run dry while corner cuts of 3.5-4 m went first: three of the
+// ground's four corners were lost (Hausdorff 7 m, 8-11 of 12 planes).
+TEST(SimplifyBlock, TwiceThePlanesKeepsEveryPlaneAndTheGroundCorners)
+{
+    for (const std::uint64_t seed : {1U, 2U})
+    {
+        const auto b = synth::make_building(
+            {.shape = Shape::block, .edge_length_m = 0.4, .noise_ratio = 0.1, .seed = seed});
+        Mesh mesh = b.noisy;
+        SimplifyParams params;
+        params.collapse.target_vertices = 2 * b.planes.size();
+        const auto report = simplify(mesh, params);
+        ASSERT_TRUE(report.ok()) << report.status.detail;
+        EXPECT_EQ(testing::validity_problem(mesh), "");
+        EXPECT_EQ(mesh.n_vertices(), 2 * b.planes.size()) << "seed " << seed;
+        std::vector<ReferencePlane> truth;
+        for (const auto& plane : b.planes)
+        {
+            truth.push_back({plane.plane, plane.area_m2});
+        }
+        const auto fidelity = measure_plane_fidelity(truth, mesh);
+        ASSERT_TRUE(fidelity.ok()) << fidelity.status.detail;
+        EXPECT_EQ(fidelity->planes_present, b.planes.size()) << "seed " << seed;
+        const auto error = measure_surface_error(b.clean, mesh);
+        ASSERT_TRUE(error.ok()) << error.status.detail;
+        EXPECT_LT(error->hausdorff, 2.0 * b.mean_edge_length_m) << "seed " << seed;
+        EXPECT_LT(error->mean_symmetric, 0.05 * b.mean_edge_length_m) << "seed " << seed;
+    }
+}
+
 TEST_P(SimplifyShapes, OutputIsValidAndCloseToTheTruth)
 {
     const auto b =
@@ -312,8 +345,9 @@ TEST_P(SimplifyShapes, OutputIsValidAndCloseToTheTruth)
         GetParam() == Shape::torus || GetParam() == Shape::dome ? 0.1 : 0.0;
     if (GetParam() == Shape::block)
     {
-        // A row of houses on a ground plane has more corners than 2 x planes vertices can hold (the
-        // paper's target suits single buildings); 4 x planes does.
+        // The block's truth needs exactly 2 x planes vertices, so at this coarse edge and 20% noise
+        // one fold the filter leaves at a wall's foot costs a ground corner (docs/collapse.md);
+        // 4 x planes leaves room for it.
         params.collapse.target_vertices = 4 * b.planes.size();
     }
     const auto report = simplify(mesh, params);
