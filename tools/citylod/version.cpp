@@ -1,6 +1,5 @@
-#include "cluster.h"
-
 #include "citylod_git_version.h"
+#include "cluster.h"
 
 namespace citylod::cli
 {
