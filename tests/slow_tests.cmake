@@ -8,6 +8,7 @@ set(citylod_slow_tests
     GenCity.FootprintSplitGivesEveryBuildingItsTilesAndFaces
     Shapes/SimplifyShapes.OutputIsValidAndCloseToTheTruth/dome
     Shapes/SimplifyShapes.OutputIsValidAndCloseToTheTruth/block
+    SimplifyBlock.TwiceThePlanesKeepsEveryPlaneAndTheGroundCorners
     Files/RealCityJson.DensifiedBuildingsLieOnTheirTruthPlanes/zurich
     FilterGable.WithoutBetaTheRidgeIsRounded
     CityFootprints.PerTileJobsCoverEveryBuildingOnce)
