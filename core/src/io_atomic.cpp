@@ -37,19 +37,11 @@ Status write_temp_for(const std::filesystem::path& path, std::string_view bytes,
     {
         return write_error(path, "not a file path");
     }
-    std::FILE* file = nullptr;
-    for (int attempt = 0; attempt < kTempPathAttempts && file == nullptr; ++attempt)
-    {
-        temp = temp_path_for(path, "tmp", attempt);
-        file = std::fopen(temp.c_str(), "wbx");  // exclusive: never clobbers another writer's file
-        if (file == nullptr && errno != EEXIST)
-        {
-            return write_error(path, std::generic_category().message(errno));
-        }
-    }
+    std::FILE* file = create_temp_for(path, "tmp", temp);
     if (file == nullptr)
     {
-        return write_error(path, "no free temporary file name");
+        return write_error(path, errno == EEXIST ? std::string("no free temporary file name")
+                                                 : std::generic_category().message(errno));
     }
     errno = 0;
     const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
@@ -141,6 +133,27 @@ std::filesystem::path temp_path_for(const std::filesystem::path& path, std::stri
                        std::to_string(ticks % 1000000007ULL) + "-" + std::to_string(serial) + "-" +
                        std::to_string(attempt);
     return path.parent_path() / name;
+}
+
+std::FILE* create_temp_for(const std::filesystem::path& path, std::string_view kind,
+                           std::filesystem::path& temp)
+{
+    for (int attempt = 0; attempt < kTempPathAttempts; ++attempt)
+    {
+        std::filesystem::path name = temp_path_for(path, kind, attempt);
+        // Exclusive: never clobbers another writer's file.
+        std::FILE* file = std::fopen(name.c_str(), "wbx");
+        if (file != nullptr)
+        {
+            temp = std::move(name);
+            return file;
+        }
+        if (errno != EEXIST)
+        {
+            return nullptr;
+        }
+    }
+    return nullptr;
 }
 
 Status write_file_atomic(const std::filesystem::path& path, std::string_view bytes)

@@ -314,29 +314,6 @@ Result<WrittenMesh> parse_ply(const std::filesystem::path& path, std::string_vie
     return mesh;
 }
 
-// A new file under a temporary name for \p path (core's temp_path_for), created exclusively so it
-// is never another writer's; \p temp is set only once the file is ours, so that cleaning up never
-// removes a file of someone else. nullptr with errno on failure.
-std::FILE* open_stream_temp(const std::filesystem::path& path, std::string_view kind,
-                            std::filesystem::path& temp)
-{
-    for (int attempt = 0; attempt < kTempPathAttempts; ++attempt)
-    {
-        const std::filesystem::path name = temp_path_for(path, kind, attempt);
-        std::FILE* file = std::fopen(name.c_str(), "wbx");
-        if (file != nullptr)
-        {
-            temp = name;
-            return file;
-        }
-        if (errno != EEXIST)
-        {
-            return nullptr;
-        }
-    }
-    return nullptr;
-}
-
 }  // namespace
 
 Result<WrittenMesh> read_written_mesh(const std::filesystem::path& path)
@@ -380,9 +357,9 @@ Result<StreamedMeshFile> StreamedMeshFile::open(const std::filesystem::path& pat
     {
         return file.fail("more vertices than PLY's int indices hold");
     }
-    file.vertex_file_ = open_stream_temp(path, "tmp", file.vertex_temp_);
+    file.vertex_file_ = create_temp_for(path, "tmp", file.vertex_temp_);
     file.face_file_ =
-        file.vertex_file_ == nullptr ? nullptr : open_stream_temp(path, "faces", file.face_temp_);
+        file.vertex_file_ == nullptr ? nullptr : create_temp_for(path, "faces", file.face_temp_);
     if (file.face_file_ == nullptr)
     {
         return file.fail(errno == EEXIST ? "no free temporary file name"

@@ -39,23 +39,11 @@ Status StreamedTextFile::open()
     {
         return fail("not a file path");
     }
-    // The same temporary names as every other atomic write of the tool; the exclusive create never
-    // takes over another writer's file.
-    for (int attempt = 0; attempt < kTempPathAttempts && file_ == nullptr; ++attempt)
-    {
-        temp_ = temp_path_for(path_, "tmp", attempt);
-        file_ = std::fopen(temp_.c_str(), "wbx");
-        if (file_ == nullptr && errno != EEXIST)
-        {
-            break;
-        }
-    }
+    file_ = create_temp_for(path_, "tmp", temp_);
     if (file_ == nullptr)
     {
-        const int error = errno;
-        temp_.clear();  // not ours: another writer's, or none was made
-        return fail(error == EEXIST ? "no free temporary file name"
-                                    : std::generic_category().message(error));
+        return fail(errno == EEXIST ? "no free temporary file name"
+                                    : std::generic_category().message(errno));
     }
     return Status::success();
 }

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <span>
 #include <string>
@@ -182,6 +183,13 @@ inline constexpr int kTempPathAttempts = 8;
 //! kTempPathAttempts. This is the name write_file_atomic and StagedFiles use.
 [[nodiscard]] std::filesystem::path temp_path_for(const std::filesystem::path& path,
                                                   std::string_view kind, int attempt);
+
+//! Creates, exclusively, the first free temp_path_for(\p path, \p kind, attempt) and opens it for
+//! writing; its name goes to \p temp only once the file is the caller's, so cleaning up never
+//! removes someone else's. \return nullptr with errno set on failure (EEXIST: every attempt's
+//! name was taken). write_file_atomic, StagedFiles and the streamed city outputs use it.
+[[nodiscard]] std::FILE* create_temp_for(const std::filesystem::path& path, std::string_view kind,
+                                         std::filesystem::path& temp);
 
 //! The outputs of one command, written all or nothing: each write goes to a temporary file next to
 //! its destination (as write_file_atomic's), and commit() renames them all into place only once
