@@ -108,15 +108,7 @@ protected:
         delete buildings_;
         buildings_ = nullptr;
     }
-    static std::vector<BuildingOutput> outputs()
-    {
-        std::vector<BuildingOutput> out;
-        for (const SimplifiedBuilding& building : *buildings_)
-        {
-            out.push_back(building.output());
-        }
-        return out;
-    }
+    static std::vector<BuildingOutput> outputs() { return testing::outputs_of(*buildings_); }
     // The lowest and highest CRS coordinate of any LOD's vertex, from the meshes themselves.
     static std::array<double, 6> crs_box(const tiler::GeoReference& georef)
     {

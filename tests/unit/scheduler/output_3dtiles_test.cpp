@@ -65,15 +65,7 @@ protected:
         delete buildings_;
         buildings_ = nullptr;
     }
-    static std::vector<BuildingOutput> outputs()
-    {
-        std::vector<BuildingOutput> out;
-        for (const SimplifiedBuilding& building : *buildings_)
-        {
-            out.push_back(building.output());
-        }
-        return out;
-    }
+    static std::vector<BuildingOutput> outputs() { return testing::outputs_of(*buildings_); }
     static Tiles3dOptions georeferenced(bool quantize = false)
     {
         Tiles3dOptions options;

@@ -37,15 +37,7 @@ protected:
         buildings_ = nullptr;
     }
 
-    static std::vector<BuildingOutput> outputs()
-    {
-        std::vector<BuildingOutput> out;
-        for (const SimplifiedBuilding& building : *buildings_)
-        {
-            out.push_back(building.output());
-        }
-        return out;
-    }
+    static std::vector<BuildingOutput> outputs() { return testing::outputs_of(*buildings_); }
 
     static std::vector<SimplifiedBuilding>* buildings_;
 };

@@ -59,6 +59,19 @@ struct SimplifiedBuilding
     }
 };
 
+// The outputs the city writers take, pointing into \p buildings (which must outlive them).
+inline std::vector<scheduler::BuildingOutput> outputs_of(
+    const std::vector<SimplifiedBuilding>& buildings)
+{
+    std::vector<scheduler::BuildingOutput> out;
+    out.reserve(buildings.size());
+    for (const SimplifiedBuilding& building : buildings)
+    {
+        out.push_back(building.output());
+    }
+    return out;
+}
+
 // synth -> core simplify with an LOD chain (0.2 of the vertices, then the paper's automatic
 // target); the building is moved to \p offset (mesh origin) and its errors measured.
 inline SimplifiedBuilding make_simplified(const std::string& id, synth::Shape shape,
