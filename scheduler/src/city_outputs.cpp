@@ -11,6 +11,7 @@
 #include <optional>
 
 #include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
 
 #include "citylod/core/io.h"
 #include "citylod/scheduler/input_view.h"
@@ -128,6 +129,41 @@ ToWgs84 wgs84_of(const tiler::GeoReference& georef)
     };
 }
 
+// One building's view script (its LODs and its input, the large part), written to \p script.
+Status write_view_script(const ManifestBuildings& buildings, std::size_t index,
+                         const std::filesystem::path& out_dir, const std::string& script)
+{
+    const ManifestBuilding& building = buildings.entry(index);
+    auto loaded = buildings.load(index);
+    if (!loaded)
+    {
+        return loaded.status;
+    }
+    std::vector<const Mesh*> meshes;
+    for (const LodOutput& lod : (*loaded)->lods)
+    {
+        meshes.push_back(lod.mesh);
+    }
+    InputView input;
+    if (building.input_view.empty())
+    {
+        input.vertex_count = building.input_vertices;
+        input.face_count = building.input_faces;
+        input.omitted = "not kept by the citylod that built this building";
+    }
+    else
+    {
+        auto read = read_input_view(out_dir / building.input_view);
+        if (!read)
+        {
+            return read.status;
+        }
+        input = std::move(*read);
+    }
+    return write_file_atomic(out_dir / script,
+                             view_data_script(building.id, meshes, &input, building.frame));
+}
+
 // The report with its 3D view; \return the files written, relative to the output folder.
 Result<std::vector<std::string>> write_report(const OrderedJson& manifest,
                                               const ManifestBuildings& buildings,
@@ -148,48 +184,28 @@ Result<std::vector<std::string>> write_report(const OrderedJson& manifest,
         }
         std::error_code error;
         std::filesystem::create_directories(assets / "buildings", error);
+        std::vector<std::string> scripts;
         for (std::size_t b = 0; b < buildings.size(); ++b)
         {
-            const ManifestBuilding& building = buildings.entry(b);
-            // One building at a time, its LODs and its input (the large part): the writer never
-            // holds the city.
-            auto loaded = buildings.load(b);
-            if (!loaded)
+            scripts.push_back(std::string(kReportFiles) + "/buildings/" +
+                              output_name(buildings.entry(b).id) + ".js");
+        }
+        // The view scripts are independent files, one building each: made in parallel (serial,
+        // they were all of a city run's outputs phase, with one core idle). A thread holds one
+        // building at a time, so the writer never holds the city; the first failure in manifest
+        // order is the one reported, whatever the thread count.
+        std::vector<Status> written(buildings.size(), Status::success());
+        tbb::parallel_for(std::size_t{0}, buildings.size(),
+                          [&](std::size_t b)
+                          { written[b] = write_view_script(buildings, b, out_dir, scripts[b]); });
+        for (std::size_t b = 0; b < buildings.size(); ++b)
+        {
+            if (!written[b])
             {
-                return loaded.status;
+                return written[b];
             }
-            std::vector<const Mesh*> meshes;
-            for (const LodOutput& lod : (*loaded)->lods)
-            {
-                meshes.push_back(lod.mesh);
-            }
-            InputView input;
-            if (building.input_view.empty())
-            {
-                input.vertex_count = building.input_vertices;
-                input.face_count = building.input_faces;
-                input.omitted = "not kept by the citylod that built this building";
-            }
-            else
-            {
-                auto read = read_input_view(out_dir / building.input_view);
-                if (!read)
-                {
-                    return read.status;
-                }
-                input = std::move(*read);
-            }
-            const std::string script =
-                std::string(kReportFiles) + "/buildings/" + output_name(building.id) + ".js";
-            if (Status written = write_file_atomic(
-                    out_dir / script,
-                    view_data_script(building.id, meshes, &input, building.frame));
-                !written)
-            {
-                return written;
-            }
-            files.push_back(script);
-            options.views.push_back({building.id, script});
+            files.push_back(scripts[b]);
+            options.views.push_back({buildings.entry(b).id, scripts[b]});
         }
     }
     else

@@ -57,7 +57,9 @@ Result<MergeSummary> write_merged_outputs(const config::RunConfig& config, const
     if (!config.select.bbox && config.select.tiles.empty())
     {
         const auto outputs_start = std::chrono::steady_clock::now();
-        if (Status written = write_city_outputs(manifest, out_dir, config); !written)
+        if (Status written =
+                arena.execute([&] { return write_city_outputs(manifest, out_dir, config); });
+            !written)
         {
             return written;
         }

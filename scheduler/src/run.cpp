@@ -471,7 +471,10 @@ Result<RunSummary> run_city(const config::RunConfig& config, const tiler::City& 
     if (!context.only && !config.select.bbox && config.select.tiles.empty())
     {
         const auto outputs_start = Clock::now();
-        if (Status written = detail::write_city_outputs(manifest, out_dir, config); !written)
+        // In the run's arena: the outputs' parallel loops use the run's threads, no more.
+        if (Status written = arena.execute(
+                [&] { return detail::write_city_outputs(manifest, out_dir, config); });
+            !written)
         {
             return written;
         }

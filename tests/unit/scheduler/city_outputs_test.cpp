@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <tbb/task_arena.h>
 
 #include "citylod/scheduler/input_view.h"
 #include "citylod/scheduler/manifest.h"
@@ -313,6 +314,32 @@ TEST(CityOutputs, ABrokenInputViewIsANamedErrorAndNoReport)
     EXPECT_NE(broken.status.detail.find(file + ": /triangles"), std::string::npos)
         << broken.status.detail;
     EXPECT_FALSE(std::filesystem::exists(dir / "out/report.html"));
+}
+
+TEST(CityOutputs, OfTwoBrokenInputViewsTheFirstInManifestOrderIsReported)
+{
+    TempDir dir;
+    const TestCity city(dir.path(), three_buildings());
+    const config::RunConfig config = city_config(dir / "out");
+    ASSERT_TRUE(run_city(config, city, quiet()).ok());
+    const std::string manifest = testing::read_text(dir / "out/manifest.json");
+    const json buildings = json::parse(manifest)["buildings"];
+    ASSERT_EQ(buildings.size(), 3U);
+    for (std::size_t b : {1U, 2U})
+    {
+        testing::write_text(dir / "out" / buildings[b]["input_view"].get<std::string>(), "{");
+    }
+    const std::string first = buildings[1]["input_view"].get<std::string>();
+    // The report's buildings are written in parallel: whichever thread fails first, the error
+    // is the first broken building's.
+    tbb::task_arena two_threads(2);
+    for (int attempt = 0; attempt < 5; ++attempt)
+    {
+        auto broken =
+            two_threads.execute([&] { return write_city_outputs(manifest, dir / "out", config); });
+        ASSERT_FALSE(broken.ok());
+        EXPECT_NE(broken.status.detail.find(first), std::string::npos) << broken.status.detail;
+    }
 }
 
 TEST(CityOutputs, PartialJobsLeaveThemToTheMerge)
