@@ -7,7 +7,8 @@
 #
 # Usage: scripts/bench-city.sh [BUILD_DIR] [EDGE_M]   (defaults: build/release, 0.2 m: 5.27 M building
 # faces in 16 tiles, 11.6 M faces in the tiles with the terrain)
-# BENCH_CITY_WORK=DIR puts the cities and outputs in DIR instead of out/bench-city.
+# BENCH_CITY_WORK=DIR puts the cities and outputs in DIR instead of out/bench-city;
+# BENCH_CITY_ROUNDS=N runs the 1- and 2-thread pair N times (default 3).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
@@ -26,30 +27,43 @@ mkdir -p "$work"
 "$citylod" -q gen --city "$work/city16" --tiles 4x4 --tile-size 60 --edge "$edge" --seed 3
 "$citylod" -q gen --city "$work/city4" --tiles 2x2 --tile-size 60 --edge "$edge" --seed 3
 
-# "name seconds peak_rss_mb cpu_seconds" for one command, its output kept in $work/<name>.log. CPU
-# time (user + system) is reported besides wall time because other work on the machine stretches
-# the wall time but hardly the CPU time.
+# "name seconds peak_rss_mb cpu_seconds steal_seconds" for one command, its output kept in
+# $work/<name>.log. CPU time (user + system) is reported besides wall time because other work on
+# the machine stretches the wall time but hardly the CPU time; steal time (what the hypervisor gave
+# to other guests while this one wanted the cores) is why the same run varies on a shared VM.
+steal_ticks() { awk '/^cpu / { print $9 }' /proc/stat; }
 measure() {
     local name=$1
     shift
+    local steal_before
+    steal_before=$(steal_ticks)
     /usr/bin/time -f "%e %M %U %S" -o "$work/$name.time" "$@" >"$work/$name.log" 2>&1
+    local steal_s
+    steal_s=$(awk -v a="$steal_before" -v b="$(steal_ticks)" -v hz="$(getconf CLK_TCK)" \
+        'BEGIN { printf "%.1f", (b - a) / hz }')
     # The last line: GNU time puts "Command exited with non-zero status N" before it on a failure.
     read -r seconds rss_kb user_s sys_s < <(tail -n 1 "$work/$name.time")
-    echo "$name $seconds $((rss_kb / 1024)) $(awk -v u="$user_s" -v s="$sys_s" 'BEGIN { printf "%.1f", u + s }')"
+    echo "$name $seconds $((rss_kb / 1024)) $(awk -v u="$user_s" -v s="$sys_s" 'BEGIN { printf "%.1f", u + s }') $steal_s"
 }
 
+# The 1- and 2-thread runs alternate, BENCH_CITY_ROUNDS times (default 3): on a shared VM the speed
+# of the cores drifts over minutes, so one pair can be off by 20%; the summary takes the median of
+# the rounds' speed-ups.
+rounds=${BENCH_CITY_ROUNDS:-3}
 results=()
 for city in city16 city4; do
     footprints=$(find "$work/$city" -maxdepth 1 \( -name 'footprints.gpkg' -o -name 'footprints.geojson' \) | sort | head -1)
     config=$work/$city.json
-    cat >"$config" <<EOF
+    cat >"$config" <<EOF2
 {"input": {"path": "$city"}, "split": {"strategy": "footprints", "footprints": "${footprints#"$work/"}"},
  "output": {"tiles": false}}
-EOF
+EOF2
     results+=("$(measure "$city-core-loop" "$core_loop" "$config")")
-    for threads in 1 2; do
-        results+=("$(measure "$city-run-t$threads" "$citylod" -q run "$config" --threads "$threads" \
-            --out "$work/$city-out-t$threads")")
+    for round in $(seq 1 "$rounds"); do
+        for threads in 1 2; do
+            results+=("$(measure "$city-run-t$threads-r$round" "$citylod" -q run "$config" \
+                --threads "$threads" --out "$work/$city-out-t$threads-r$round")")
+        done
     done
     faces=$(grep -o '"faces_in": [0-9]*' "$work/$city-core-loop.log" | grep -o '[0-9]*$')
     core_s=$(grep -o '"core_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
@@ -57,35 +71,48 @@ EOF
 done
 
 echo
-echo "| run | wall s | CPU s | peak RSS MB |"
-echo "|---|---:|---:|---:|"
+echo "| run | wall s | CPU s | steal s | peak RSS MB |"
+echo "|---|---:|---:|---:|---:|"
 for line in "${results[@]}"; do
-    read -r name seconds rss cpu <<<"$line"
-    echo "| $name | $seconds | $cpu | $rss |"
+    read -r name seconds rss cpu steal <<<"$line"
+    echo "| $name | $seconds | $cpu | $steal | $rss |"
 done
 for city in city16 city4; do
-    t1=$(awk '{print $1}' "$work/$city-run-t1.time")
-    t2=$(awk '{print $1}' "$work/$city-run-t2.time")
     loop=$(grep -o '"core_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
     load=$(grep -o '"load_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
     open=$(grep -o '"open_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
-    # The baseline opens the city and loads each building as the run does; what the run adds is the
-    # scheduler: input hashing, the journal, writing the LOD files and the manifest.
-    awk -v c="$city" -v t1="$t1" -v t2="$t2" -v loop="$loop" -v load="$load" -v open="$open" 'BEGIN {
-        printf "bench-city: %s: run on 1 thread / (open + load + core loop) = %.2f, speed-up on 2 threads %.2fx (efficiency %.0f%%)\n",
-               c, t1 / (open + load + loop), t1 / t2, 50 * t1 / t2 }'
-    # Where the wall time goes: opening the city (before the manifest's clock starts), the
-    # buildings, the city outputs; the speed-up of each phase shows which one holds the whole back.
     faces=$(grep -o '"faces_in": [0-9]*' "$work/$city-core-loop.log" | grep -o '[0-9]*$')
-    for threads in 1 2; do
-        wall=$(awk '{print $1}' "$work/$city-run-t$threads.time")
-        python3 - "$work/$city-out-t$threads/manifest.json" "$wall" "$city" "$threads" "$faces" <<'PY'
+    pairs=""
+    for round in $(seq 1 "$rounds"); do
+        t1=$(awk '{print $1}' "$work/$city-run-t1-r$round.time")
+        t2=$(awk '{print $1}' "$work/$city-run-t2-r$round.time")
+        pairs="$pairs $t1,$t2"
+        # Where the wall time goes: opening the city (before the manifest's clock starts), the
+        # buildings, the city outputs; the speed-up of each phase shows which one holds the
+        # whole back.
+        for threads in 1 2; do
+            wall=$(awk '{print $1}' "$work/$city-run-t$threads-r$round.time")
+            python3 - "$work/$city-out-t$threads-r$round/manifest.json" "$wall" "$city" "$threads" "$faces" "$round" <<'PY'
 import json, sys
 timing = json.load(open(sys.argv[1]))["timing"]
 wall, faces = float(sys.argv[2]), int(sys.argv[5])
-print(f"bench-city: {sys.argv[3]} t{sys.argv[4]}: open {wall - timing['total_s']:.1f} s, "
+print(f"bench-city: {sys.argv[3]} t{sys.argv[4]} round {sys.argv[6]}: open {wall - timing['total_s']:.1f} s, "
       f"buildings {timing['buildings_s']:.1f} s, outputs {timing['outputs_s']:.1f} s, "
       f"{faces / wall / 1000:.0f} k faces/s")
 PY
+        done
     done
+    # The baseline opens the city and loads each building as the run does; what the run adds is
+    # the scheduler: input hashing, the journal, writing the LOD files and the manifest.
+    python3 - "$city" "$open" "$load" "$loop" $pairs <<'PY'
+import statistics, sys
+city, open_s, load_s, loop_s = sys.argv[1], *map(float, sys.argv[2:5])
+pairs = [tuple(map(float, p.split(","))) for p in sys.argv[5:]]
+t1 = statistics.median(p[0] for p in pairs)
+speedups = [a / b for a, b in pairs]
+print(f"bench-city: {city}: run on 1 thread (median) / (open + load + core loop) = "
+      f"{t1 / (open_s + load_s + loop_s):.2f}, speed-up on 2 threads per round "
+      f"{', '.join(f'{s:.2f}x' for s in speedups)}, median {statistics.median(speedups):.2f}x "
+      f"(efficiency {50 * statistics.median(speedups):.0f}%)")
+PY
 done
