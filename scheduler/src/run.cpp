@@ -201,6 +201,7 @@ tiler::CityInputSpec city_input_spec(const config::RunConfig& config)
     spec.split_ground = config.split.split_ground;
     spec.only_tiles = config.select.tiles;
     spec.only_bbox = config.select.bbox;
+    spec.tile_cache_bytes = static_cast<std::size_t>(config.tile_cache_mb * 1048576.0);
     return spec;
 }
 

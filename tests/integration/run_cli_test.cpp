@@ -147,11 +147,13 @@ TEST(RunCli, PrintDefaultsIsACompleteConfigThatParses)
     const json defaults = json::parse(printed.out);
     EXPECT_TRUE(defaults.contains("//simplify"));
     testing::write_text(dir / "defaults.json", printed.out);
-    const auto checked =
-        run_command("config " + quoted(dir / "defaults.json") + " --threads 3", dir);
+    EXPECT_EQ(defaults["tile_cache_mb"], 64.0);
+    const auto checked = run_command(
+        "config " + quoted(dir / "defaults.json") + " --threads 3 --tile-cache 16", dir);
     ASSERT_EQ(checked.exit_code, 0) << checked.err;
     const json effective = json::parse(checked.out);
     EXPECT_EQ(effective["threads"], 3);
+    EXPECT_EQ(effective["tile_cache_mb"], 16.0);
     EXPECT_EQ(effective["simplify"]["filter"]["iterations"], 15);
 }
 

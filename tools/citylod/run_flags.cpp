@@ -71,6 +71,9 @@ void RunFlags::add_to(CLI::App& command)
     add(command.add_option("--memory-budget", memory_budget_mb_,
                            "Memory budget of the buildings in flight, MB (0 = half the RAM)"),
         "/memory_budget_mb", [this] { return nlohmann::json(memory_budget_mb_); });
+    add(command.add_option("--tile-cache", tile_cache_mb_,
+                           "Decoded tiles kept for the next building, MB (default 64)"),
+        "/tile_cache_mb", [this] { return nlohmann::json(tile_cache_mb_); });
     add(command.add_option("--time-limit", time_limit_s_, "Per-building time limit, s (0 = none)"),
         "/limits/building_seconds", [this] { return nlohmann::json(time_limit_s_); });
     add(command.add_option("--memory-limit", memory_limit_mb_,

@@ -44,6 +44,7 @@ private:
     std::string glb_compression_;
     bool city_mesh_ = false;
     double memory_budget_mb_ = 0.0;
+    double tile_cache_mb_ = 64.0;
     double time_limit_s_ = 0.0;
     double memory_limit_mb_ = 0.0;
     bool no_fallback_gh_ = false;

@@ -189,6 +189,7 @@ TEST(Plan, HashFollowsParametersInputsAndSelectionOnly)
     auto elsewhere = plan_config(dir / "other-out");
     elsewhere.threads = 1;
     elsewhere.memory_budget_mb = 100.0;
+    elsewhere.tile_cache_mb = 8.0;
     EXPECT_EQ(make_plan(elsewhere, city, "test", 2)->hash, base->hash);
     EXPECT_EQ(plan_to_json(*make_plan(elsewhere, city, "test", 2)), plan_to_json(*base));
 

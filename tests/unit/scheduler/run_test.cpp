@@ -248,6 +248,16 @@ TEST(Run, ResumeSkipsJournaledBuildingsAndGivesIdenticalOutputs)
     EXPECT_EQ(recomputed->resumed, 0U);
 }
 
+TEST(Run, TheTileCacheOfTheConfigIsTheCitys)
+{
+    config::RunConfig config;
+    EXPECT_EQ(city_input_spec(config).tile_cache_bytes, tiler::CityInputSpec{}.tile_cache_bytes);
+    config.tile_cache_mb = 8.5;
+    EXPECT_EQ(city_input_spec(config).tile_cache_bytes, std::size_t{8704} << 10U);
+    config.tile_cache_mb = 0.0;
+    EXPECT_EQ(city_input_spec(config).tile_cache_bytes, 0U);
+}
+
 TEST(Run, OutputsAreByteIdenticalForOneAndTwoThreads)
 {
     TempDir dir;

@@ -133,6 +133,9 @@ struct RunConfig
     OutputConfig output;
     std::optional<int> threads;   //!< unset = SLURM_CPUS_PER_TASK when set, else all cores
     double memory_budget_mb = 0;  //!< buildings in flight stay under this; 0 = half the RAM
+    //! Decoded tiles kept for the next building (MB); the rest are read back from the run's scratch
+    //! file. On top of memory_budget_mb; 0 keeps only the tile last used.
+    double tile_cache_mb = 64;
     LimitsConfig limits;
     //! Retry a building whose simplification fails with the plain Garland-Heckbert quadric and no
     //! segmentation.
