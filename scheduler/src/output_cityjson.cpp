@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -14,6 +15,7 @@
 
 #include "citylod/core/io.h"
 
+#include "detail/in_order.h"
 #include "detail/output_surfaces.h"
 #include "detail/text_stream.h"
 
@@ -634,6 +636,59 @@ Result<Json> load_feature(const BuildingSource& buildings, std::size_t index,
     return feature_json((*building)->id, std::move(*feature));
 }
 
+// The counts of one building's feature added to the writer's; vertices are the writer's to count
+// (distinct ones, once the features share them).
+void add_feature_counts(CityJsonReport& into, const CityJsonReport& from)
+{
+    into.buildings += from.buildings;
+    into.geometries += from.geometries;
+    into.solids += from.solids;
+    into.multi_surfaces += from.multi_surfaces;
+    into.polygons += from.polygons;
+    into.merged_polygons += from.merged_polygons;
+    into.polygons_with_holes += from.polygons_with_holes;
+    into.regions_split += from.regions_split;
+    into.degenerate_faces_dropped += from.degenerate_faces_dropped;
+}
+
+struct LoadedFeature
+{
+    Json feature;
+    CityJsonReport counts;
+};
+
+// Loading and encoding a building is most of a city file's time and depends on that building
+// alone: done on the run's threads, handed to \p take in building order (the file's order).
+Status for_each_feature(const BuildingSource& buildings, const tiler::GeoReference& georef,
+                        const CityJsonTransform& transform, const CityJsonOptions& options,
+                        CityJsonReport& report,
+                        const std::function<Status(std::size_t, Json&)>& take)
+{
+    return detail::make_in_parallel_take_in_order<Result<LoadedFeature>>(
+        buildings.size(),
+        [&](std::size_t b) -> Result<LoadedFeature>
+        {
+            LoadedFeature loaded;
+            Result<Json> feature =
+                load_feature(buildings, b, georef, transform, options, loaded.counts);
+            if (!feature)
+            {
+                return feature.status;
+            }
+            loaded.feature = std::move(*feature);
+            return loaded;
+        },
+        [&](std::size_t b, Result<LoadedFeature>&& loaded) -> Status
+        {
+            if (!loaded)
+            {
+                return loaded.status;
+            }
+            add_feature_counts(report, loaded->counts);
+            return take(b, loaded->feature);
+        });
+}
+
 // Options, ids and every building's bounds, before the first byte is written.
 Result<CityJsonTransform> checked_transform(const BuildingSource& buildings,
                                             const tiler::GeoReference& georef,
@@ -685,16 +740,8 @@ Result<std::string> encode_cityjson_feature(const BuildingOutput& building,
     }
     if (report != nullptr)
     {
-        report->buildings += local.buildings;
-        report->geometries += local.geometries;
-        report->solids += local.solids;
-        report->multi_surfaces += local.multi_surfaces;
-        report->polygons += local.polygons;
-        report->merged_polygons += local.merged_polygons;
-        report->polygons_with_holes += local.polygons_with_holes;
-        report->regions_split += local.regions_split;
+        add_feature_counts(*report, local);
         report->vertices += feature->vertices.size();
-        report->degenerate_faces_dropped += local.degenerate_faces_dropped;
     }
     return dump(feature_json(building.id, std::move(*feature)));
 }
@@ -797,19 +844,16 @@ Result<CityJsonReport> write_cityjson(const std::filesystem::path& path,
     CityJsonReport report;
     FeatureMerger merger;
     std::string objects;
-    for (std::size_t b = 0; b < buildings.size() && status.ok(); ++b)
+    if (status.ok())
     {
-        Result<Json> feature = load_feature(buildings, b, georef, *transform, options, report);
-        if (!feature)
-        {
-            return feature.status;
-        }
-        objects.clear();
-        status = merger.add(*feature, "building '" + buildings.id(b) + "'", objects);
-        if (status.ok())
-        {
-            status = file.append(objects);
-        }
+        status = for_each_feature(buildings, georef, *transform, options, report,
+                                  [&](std::size_t b, Json& feature)
+                                  {
+                                      objects.clear();
+                                      Status merged = merger.add(
+                                          feature, "building '" + buildings.id(b) + "'", objects);
+                                      return merged.ok() ? file.append(objects) : merged;
+                                  });
     }
     if (!status.ok())
     {
@@ -868,15 +912,14 @@ Result<CityJsonReport> write_cityjson_seq(const std::filesystem::path& path,
         status = file.append(encode_cityjson_seq_header(georef, *transform, options) + "\n");
     }
     CityJsonReport report;
-    for (std::size_t b = 0; b < buildings.size() && status.ok(); ++b)
+    if (status.ok())
     {
-        Result<Json> feature = load_feature(buildings, b, georef, *transform, options, report);
-        if (!feature)
-        {
-            return feature.status;
-        }
-        report.vertices += (*feature)["vertices"].size();
-        status = file.append(dump(*feature) + "\n");
+        status = for_each_feature(buildings, georef, *transform, options, report,
+                                  [&](std::size_t, Json& feature)
+                                  {
+                                      report.vertices += feature["vertices"].size();
+                                      return file.append(dump(feature) + "\n");
+                                  });
     }
     if (status.ok())
     {

@@ -1,11 +1,13 @@
-// The city writers hold one building's meshes at a time, whatever the city's size, and still write
-// the bytes of the whole-city merge: the transform, the extent and the tileset origin they must
-// know before the first building are the ones computed from every building's meshes.
+// The city writers hold a few buildings' meshes at a time (one on one thread), whatever the city's
+// size, and still write the bytes of the whole-city merge: the transform, the extent and the
+// tileset origin they must know before the first building are the ones computed from every
+// building's meshes.
 
 #include "citylod/scheduler/building_source.h"
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -14,6 +16,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <tbb/task_arena.h>
 
 #include "citylod/scheduler/output_3dtiles.h"
 #include "citylod/scheduler/output_cityjson.h"
@@ -29,31 +32,38 @@ using nlohmann::json;
 using testing::SimplifiedBuilding;
 
 // Loads copy a building's meshes (as reading its file would) into a holder that counts how many
-// buildings are alive at once; \p failing names a building whose load fails.
+// buildings are alive at once (loads may come from several threads); \p failing names a building
+// whose load fails. With \p copies > 1 the city is the buildings that many times over, each copy
+// under its own id.
 class CountingBuildingSource final : public BuildingSource
 {
 public:
     explicit CountingBuildingSource(const std::vector<SimplifiedBuilding>& buildings,
-                                    std::size_t failing = std::numeric_limits<std::size_t>::max())
+                                    std::size_t failing = std::numeric_limits<std::size_t>::max(),
+                                    std::size_t copies = 1)
         : buildings_(buildings), failing_(failing)
     {
+        for (std::size_t copy = 0; copy < copies; ++copy)
+        {
+            for (const SimplifiedBuilding& building : buildings_)
+            {
+                ids_.push_back(copy == 0 ? building.id : building.id + "~" + std::to_string(copy));
+            }
+        }
     }
 
-    [[nodiscard]] std::size_t size() const override { return buildings_.size(); }
-    [[nodiscard]] const std::string& id(std::size_t index) const override
-    {
-        return buildings_[index].id;
-    }
+    [[nodiscard]] std::size_t size() const override { return ids_.size(); }
+    [[nodiscard]] const std::string& id(std::size_t index) const override { return ids_[index]; }
     [[nodiscard]] Result<std::shared_ptr<const BuildingOutput>> load(
         std::size_t index) const override
     {
         ++counts_.loads;
         if (index == failing_)
         {
-            return Status::error(Errc::io_error,
-                                 "building " + buildings_[index].id + ": unreadable");
+            return Status::error(Errc::io_error, "building " + ids_[index] + ": unreadable");
         }
-        auto holder = std::make_shared<Holder>(counts_, buildings_[index]);
+        auto holder =
+            std::make_shared<Holder>(counts_, buildings_[index % buildings_.size()], ids_[index]);
         return std::shared_ptr<const BuildingOutput>(holder, &holder->output);
     }
 
@@ -64,17 +74,21 @@ public:
 private:
     struct Counts
     {
-        std::size_t loads = 0;
-        std::size_t live = 0;
-        std::size_t peak = 0;
+        std::atomic<std::size_t> loads{0};
+        std::atomic<std::size_t> live{0};
+        std::atomic<std::size_t> peak{0};
     };
     struct Holder
     {
-        Holder(Counts& counts_in, const SimplifiedBuilding& source)
+        Holder(Counts& counts_in, const SimplifiedBuilding& source, const std::string& id)
             : counts(counts_in), building(source), output(building.output())
         {
-            ++counts.live;
-            counts.peak = std::max(counts.peak, counts.live);
+            output.id = id;
+            const std::size_t now = ++counts.live;
+            std::size_t seen = counts.peak.load();
+            while (now > seen && !counts.peak.compare_exchange_weak(seen, now))
+            {
+            }
         }
         Holder(const Holder&) = delete;
         Holder& operator=(const Holder&) = delete;
@@ -87,6 +101,7 @@ private:
 
     const std::vector<SimplifiedBuilding>& buildings_;
     std::size_t failing_;
+    std::vector<std::string> ids_;
     mutable Counts counts_;
 };
 
@@ -145,7 +160,10 @@ TEST_F(StreamedCityWriters, CityJsonHoldsOneBuildingAndWritesTheBytesOfTheWholeC
     const tiler::GeoReference georef = testing::rd_georef();
     const std::size_t n = buildings_->size();
     CountingBuildingSource source(*buildings_);
-    Result<CityJsonReport> report = write_cityjson(dir / "streamed.city.json", source, georef);
+    // On one thread; more threads hold two buildings each (OnTwoThreads... below).
+    tbb::task_arena one_thread(1);
+    Result<CityJsonReport> report = one_thread.execute(
+        [&] { return write_cityjson(dir / "streamed.city.json", source, georef); });
     ASSERT_TRUE(report.ok()) << report.status.detail;
     EXPECT_EQ(source.peak(), 1U);
     EXPECT_EQ(source.live(), 0U);
@@ -189,7 +207,8 @@ TEST_F(StreamedCityWriters, CityJsonHoldsOneBuildingAndWritesTheBytesOfTheWholeC
     EXPECT_EQ(written, extent);
 
     // The seq writer takes the kept bounds: one more load per building, still one at a time.
-    report = write_cityjson_seq(dir / "streamed.city.jsonl", source, georef);
+    report = one_thread.execute(
+        [&] { return write_cityjson_seq(dir / "streamed.city.jsonl", source, georef); });
     ASSERT_TRUE(report.ok()) << report.status.detail;
     EXPECT_EQ(source.peak(), 1U);
     EXPECT_EQ(source.loads(), 3 * n);
@@ -229,6 +248,48 @@ TEST_F(StreamedCityWriters, TilesHoldOneBuildingAndMatchTheBuildingsInMemory)
         EXPECT_EQ(testing::read_text(dir / "streamed" / file),
                   testing::read_text(dir / "held" / file))
             << file;
+    }
+    testing::cleanup(dir);
+}
+
+// The CityJSON writers load and encode buildings in parallel but write them in order: on two
+// threads at most two buildings per thread are alive, and the files are those of one thread.
+TEST_F(StreamedCityWriters, OnTwoThreadsTheCityFilesHoldAFewBuildingsAndKeepTheirBytes)
+{
+    const auto dir = testing::temp_dir("streamed_two_threads");
+    const tiler::GeoReference georef = testing::rd_georef();
+    constexpr std::size_t kCopies = 4;
+    const std::size_t n = kCopies * buildings_->size();
+    tbb::task_arena one_thread(1);
+    tbb::task_arena two_threads(2);
+    for (const bool seq : {false, true})
+    {
+        const auto write = [&](tbb::task_arena& arena, const CountingBuildingSource& source,
+                               const std::filesystem::path& path)
+        {
+            return arena.execute(
+                [&] {
+                    return seq ? write_cityjson_seq(path, source, georef)
+                               : write_cityjson(path, source, georef);
+                });
+        };
+        const CountingBuildingSource serial(*buildings_, std::numeric_limits<std::size_t>::max(),
+                                            kCopies);
+        const CountingBuildingSource parallel(*buildings_, std::numeric_limits<std::size_t>::max(),
+                                              kCopies);
+        const Result<CityJsonReport> one = write(one_thread, serial, dir / "one.json");
+        const Result<CityJsonReport> two = write(two_threads, parallel, dir / "two.json");
+        ASSERT_TRUE(one.ok()) << one.status.detail;
+        ASSERT_TRUE(two.ok()) << two.status.detail;
+        EXPECT_EQ(serial.peak(), 1U);
+        EXPECT_LE(parallel.peak(), 4U);
+        EXPECT_EQ(parallel.live(), 0U);
+        EXPECT_EQ(parallel.loads(), serial.loads());
+        EXPECT_EQ(two->buildings, n);
+        EXPECT_EQ(two->polygons, one->polygons);
+        EXPECT_EQ(two->vertices, one->vertices);
+        EXPECT_EQ(testing::read_text(dir / "two.json"), testing::read_text(dir / "one.json"))
+            << (seq ? "CityJSONSeq" : "CityJSON");
     }
     testing::cleanup(dir);
 }
