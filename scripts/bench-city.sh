@@ -27,28 +27,22 @@ mkdir -p "$work"
 "$citylod" -q gen --city "$work/city16" --tiles 4x4 --tile-size 60 --edge "$edge" --seed 3
 "$citylod" -q gen --city "$work/city4" --tiles 2x2 --tile-size 60 --edge "$edge" --seed 3
 
-# "name seconds peak_rss_mb cpu_seconds steal_seconds" for one command, its output kept in
-# $work/<name>.log. CPU time (user + system) is reported besides wall time because other work on
-# the machine stretches the wall time but hardly the CPU time; steal time (what the hypervisor gave
-# to other guests while this one wanted the cores) is why the same run varies on a shared VM.
-steal_ticks() { awk '/^cpu / { print $9 }' /proc/stat; }
+# "name seconds peak_rss_mb cpu_seconds" for one command, its output kept in $work/<name>.log. CPU
+# time (user + system) is reported besides wall time: other processes on the machine stretch the
+# wall time but hardly the CPU time (a busy host's memory, which slows both, shows in neither).
 measure() {
     local name=$1
     shift
-    local steal_before
-    steal_before=$(steal_ticks)
     /usr/bin/time -f "%e %M %U %S" -o "$work/$name.time" "$@" >"$work/$name.log" 2>&1
-    local steal_s
-    steal_s=$(awk -v a="$steal_before" -v b="$(steal_ticks)" -v hz="$(getconf CLK_TCK)" \
-        'BEGIN { printf "%.1f", (b - a) / hz }')
     # The last line: GNU time puts "Command exited with non-zero status N" before it on a failure.
     read -r seconds rss_kb user_s sys_s < <(tail -n 1 "$work/$name.time")
-    echo "$name $seconds $((rss_kb / 1024)) $(awk -v u="$user_s" -v s="$sys_s" 'BEGIN { printf "%.1f", u + s }') $steal_s"
+    echo "$name $seconds $((rss_kb / 1024)) $(awk -v u="$user_s" -v s="$sys_s" 'BEGIN { printf "%.1f", u + s }')"
 }
 
-# The 1- and 2-thread runs alternate, BENCH_CITY_ROUNDS times (default 3): on a shared VM the speed
-# of the cores drifts over minutes, so one pair can be off by 20%; the summary takes the median of
-# the rounds' speed-ups.
+# The core loop and the 1- and 2-thread runs take turns, BENCH_CITY_ROUNDS times (default 3): on a
+# shared VM the speed of memory-heavy work drifts over minutes (the same binary's 1-thread run took
+# 69 s and, half an hour later, 90 s), so one triple can be off by 20%; the summary takes the
+# median of the rounds' ratios.
 rounds=${BENCH_CITY_ROUNDS:-3}
 results=()
 for city in city16 city4; do
@@ -58,35 +52,36 @@ for city in city16 city4; do
 {"input": {"path": "$city"}, "split": {"strategy": "footprints", "footprints": "${footprints#"$work/"}"},
  "output": {"tiles": false}}
 EOF2
-    results+=("$(measure "$city-core-loop" "$core_loop" "$config")")
     for round in $(seq 1 "$rounds"); do
+        results+=("$(measure "$city-core-loop-r$round" "$core_loop" "$config")")
         for threads in 1 2; do
             results+=("$(measure "$city-run-t$threads-r$round" "$citylod" -q run "$config" \
                 --threads "$threads" --out "$work/$city-out-t$threads-r$round")")
         done
     done
-    faces=$(grep -o '"faces_in": [0-9]*' "$work/$city-core-loop.log" | grep -o '[0-9]*$')
-    core_s=$(grep -o '"core_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
-    echo "bench-city: $city: $faces input faces, core alone ${core_s} s: $(grep -o '{.*}' "$work/$city-core-loop.log")"
+    for round in $(seq 1 "$rounds"); do
+        echo "bench-city: $city round $round: core alone: $(grep -o '{.*}' "$work/$city-core-loop-r$round.log")"
+    done
 done
 
 echo
-echo "| run | wall s | CPU s | steal s | peak RSS MB |"
-echo "|---|---:|---:|---:|---:|"
+echo "| run | wall s | CPU s | peak RSS MB |"
+echo "|---|---:|---:|---:|"
 for line in "${results[@]}"; do
-    read -r name seconds rss cpu steal <<<"$line"
-    echo "| $name | $seconds | $cpu | $steal | $rss |"
+    read -r name seconds rss cpu <<<"$line"
+    echo "| $name | $seconds | $cpu | $rss |"
 done
 for city in city16 city4; do
-    loop=$(grep -o '"core_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
-    load=$(grep -o '"load_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
-    open=$(grep -o '"open_s": [0-9.]*' "$work/$city-core-loop.log" | grep -o '[0-9.]*$')
-    faces=$(grep -o '"faces_in": [0-9]*' "$work/$city-core-loop.log" | grep -o '[0-9]*$')
-    pairs=""
+    faces=$(grep -o '"faces_in": [0-9]*' "$work/$city-core-loop-r1.log" | grep -o '[0-9]*$')
+    triples=""
     for round in $(seq 1 "$rounds"); do
+        log=$work/$city-core-loop-r$round.log
+        # The baseline opens the city and loads each building as the run does; what the run adds
+        # is the scheduler: input hashing, the journal, writing the LOD files and the manifest.
+        baseline=$(grep -o '"\(open\|load\|core\)_s": [0-9.]*' "$log" | awk '{ s += $2 } END { print s }')
         t1=$(awk '{print $1}' "$work/$city-run-t1-r$round.time")
         t2=$(awk '{print $1}' "$work/$city-run-t2-r$round.time")
-        pairs="$pairs $t1,$t2"
+        triples="$triples $baseline,$t1,$t2"
         # Where the wall time goes: opening the city (before the manifest's clock starts), the
         # buildings, the city outputs; the speed-up of each phase shows which one holds the
         # whole back.
@@ -102,17 +97,16 @@ print(f"bench-city: {sys.argv[3]} t{sys.argv[4]} round {sys.argv[6]}: open {wall
 PY
         done
     done
-    # The baseline opens the city and loads each building as the run does; what the run adds is
-    # the scheduler: input hashing, the journal, writing the LOD files and the manifest.
-    python3 - "$city" "$open" "$load" "$loop" $pairs <<'PY'
+    python3 - "$city" $triples <<'PY'
 import statistics, sys
-city, open_s, load_s, loop_s = sys.argv[1], *map(float, sys.argv[2:5])
-pairs = [tuple(map(float, p.split(","))) for p in sys.argv[5:]]
-t1 = statistics.median(p[0] for p in pairs)
-speedups = [a / b for a, b in pairs]
-print(f"bench-city: {city}: run on 1 thread (median) / (open + load + core loop) = "
-      f"{t1 / (open_s + load_s + loop_s):.2f}, speed-up on 2 threads per round "
-      f"{', '.join(f'{s:.2f}x' for s in speedups)}, median {statistics.median(speedups):.2f}x "
+city = sys.argv[1]
+triples = [tuple(map(float, t.split(","))) for t in sys.argv[2:]]
+overheads = [t1 / baseline for baseline, t1, _ in triples]
+speedups = [t1 / t2 for _, t1, t2 in triples]
+rounds = lambda values, unit: ", ".join(f"{v:.2f}{unit}" for v in values)
+print(f"bench-city: {city}: run on 1 thread / (open + load + core loop) per round "
+      f"{rounds(overheads, '')}, median {statistics.median(overheads):.2f}; speed-up on 2 threads "
+      f"per round {rounds(speedups, 'x')}, median {statistics.median(speedups):.2f}x "
       f"(efficiency {50 * statistics.median(speedups):.0f}%)")
 PY
 done
