@@ -53,7 +53,7 @@ citylod_add_test_exe(core_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/core "unit;core
 if(NOT CITYLOD_CORE_ONLY)
     citylod_add_test_exe(config_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/config "unit;config" citylod::config)
     citylod_add_test_exe(tiler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/tiler "unit;tiler" citylod::tiler
-        citylod::synth citylod::gen GDAL::GDAL nlohmann_json::nlohmann_json)
+        citylod::synth citylod::gen GDAL::GDAL nlohmann_json::nlohmann_json TBB::tbb)
     citylod_add_test_exe(gen_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/gen "unit;gen" citylod::gen
         citylod::synth GDAL::GDAL)
     citylod_add_test_exe(scheduler_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/scheduler "unit;scheduler"

@@ -14,8 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "citylod/core/io.h"
+#include "citylod/tiler/in_order.h"
 
-#include "detail/in_order.h"
 #include "detail/output_surfaces.h"
 #include "detail/text_stream.h"
 
@@ -664,8 +664,9 @@ Status for_each_feature(const BuildingSource& buildings, const tiler::GeoReferen
                         CityJsonReport& report,
                         const std::function<Status(std::size_t, Json&)>& take)
 {
-    return detail::make_in_parallel_take_in_order<Result<LoadedFeature>>(
-        buildings.size(),
+    // Two per thread: a thread that finishes a building finds the next one made.
+    return tiler::make_in_parallel_take_in_order<Result<LoadedFeature>>(
+        buildings.size(), 2,
         [&](std::size_t b) -> Result<LoadedFeature>
         {
             LoadedFeature loaded;

@@ -8,10 +8,8 @@
 #include <optional>
 #include <set>
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include "citylod/tiler/georef.h"
+#include "citylod/tiler/in_order.h"
 
 #include "detail/city_impl.h"
 #include "detail/discover.h"
@@ -390,44 +388,40 @@ Status CityImpl::index_tiles()
     std::size_t kept_bytes = 0;
     TileStats total;
     tile_boxes_.assign(tiles_.size(), empty_box());
-    // Tiles are decoded in parallel batches of one tile per thread, then folded in tile order: the
-    // statistics, the weld and the cache do not depend on the thread count, and at most one batch
-    // beyond the cache budget is in memory. Decoding is most of opening a city (a serial index pass
-    // held a 5 M-face city's speed-up on 2 threads to 1.46x).
-    const auto batch =
-        static_cast<std::size_t>(std::max(1, tbb::this_task_arena::max_concurrency()));
-    std::vector<std::optional<Result<TileSoup>>> decoded;
-    std::vector<TileStats> decoded_stats;
-    for (std::size_t t = 0; t < tiles_.size(); ++t)
+    // Tiles are decoded in parallel, then folded in tile order: the statistics, the weld and the
+    // cache do not depend on the thread count, and at most one tile per thread is decoded and not
+    // yet folded (memory: the cache budget plus that). A pipeline rather than batches of one tile
+    // per thread: the threads of a batch waited for its slowest tile (a batch's two tiles differed
+    // by up to half their time), a pipeline hands a thread the next tile as soon as it is free.
+    // Decoding is most of opening a city (a serial index pass held a 5 M-face city's speed-up on 2
+    // threads to 1.46x).
+    struct DecodedTile
     {
-        if (t % batch == 0)
+        Result<TileSoup> soup;
+        TileStats stats;
+    };
+    const auto decode_tile = [&](std::size_t t) -> DecodedTile
+    {
+        DecodedTile decoded{load_tile_soup(tiles_[t].mesh_path), {}};
+        // Statistics and the scratch-file copy are per tile, so they run with the decoding rather
+        // than in the serial fold. Where a tile lands in the scratch file depends on the threads;
+        // what is read back does not.
+        if (decoded.soup)
         {
-            const std::size_t end = std::min(tiles_.size(), t + batch);
-            decoded.assign(end - t, std::nullopt);
-            decoded_stats.assign(end - t, TileStats{});
-            // Statistics and the scratch-file copy are per tile, so they run with the decoding
-            // rather than in the serial fold (where they held half a core idle). Where a tile
-            // lands in the scratch file depends on the threads; what is read back does not.
-            tbb::parallel_for(t, end,
-                              [&](std::size_t i)
-                              {
-                                  Result<TileSoup>& soup =
-                                      decoded[i - t].emplace(load_tile_soup(tiles_[i].mesh_path));
-                                  if (soup)
-                                  {
-                                      decoded_stats[i - t] = tile_stats(*soup);
-                                      // A tile the scratch file cannot take is read from its
-                                      // mesh file on a cache miss.
-                                      spill_->put(i, *soup);
-                                  }
-                              });
+            decoded.stats = tile_stats(*decoded.soup);
+            // A tile the scratch file cannot take is read from its mesh file on a cache miss.
+            spill_->put(t, *decoded.soup);
         }
-        Result<TileSoup>& soup = *decoded[t % batch];
+        return decoded;
+    };
+    const auto fold_tile = [&](std::size_t t, DecodedTile&& decoded) -> Status
+    {
+        Result<TileSoup>& soup = decoded.soup;
         if (!soup)
         {
             return soup.status;
         }
-        const TileStats& stats = decoded_stats[t % batch];
+        const TileStats& stats = decoded.stats;
         total.edge_length_sum += stats.edge_length_sum;
         total.edge_count += stats.edge_count;
         total.area_sum += stats.area_sum;
@@ -462,7 +456,13 @@ Status CityImpl::index_tiles()
             kept_bytes += soup->bytes();
             kept[t] = std::make_shared<TileSoup>(std::move(*soup));
         }
-        decoded[t % batch].reset();
+        return Status::success();
+    };
+    if (Status indexed =
+            make_in_parallel_take_in_order<DecodedTile>(tiles_.size(), 1, decode_tile, fold_tile);
+        !indexed)
+    {
+        return indexed;
     }
     const double mean_edge =
         total.edge_count > 0 ? total.edge_length_sum / static_cast<double>(total.edge_count) : 0.0;
@@ -488,38 +488,39 @@ Status CityImpl::index_tiles()
     {
         terrain_.finish(spec_.ground_window_m);
     }
-    // Deriving a tile's grid or components is per tile too: a batch of one tile per thread at a
-    // time (so at most one batch of derived data beyond the cache's), put in tile order.
-    std::vector<std::shared_ptr<TileData>> derived(batch);
-    std::vector<Status> derive_status(batch, Status::success());
-    for (std::size_t first = 0; first < tiles_.size(); first += batch)
+    // Deriving a tile's grid or components is per tile too: in parallel, at most one tile per
+    // thread of derived data beyond the cache's, put in tile order.
+    struct DerivedTile
     {
-        const std::size_t end = std::min(tiles_.size(), first + batch);
-        tbb::parallel_for(first, end,
-                          [&](std::size_t t)
-                          {
-                              if (kept[t])
-                              {
-                                  auto data = std::make_shared<TileData>();
-                                  data->soup = std::move(*kept[t]);
-                                  kept[t].reset();
-                                  derive_status[t - first] = apply_weld(t, *data);
-                                  derive(*data);
-                                  derived[t - first] = std::move(data);
-                              }
-                          });
-        for (std::size_t t = first; t < end; ++t)
+        Status status = Status::success();
+        std::shared_ptr<TileData> data;
+    };
+    const auto derive_tile = [&](std::size_t t) -> DerivedTile
+    {
+        DerivedTile derived;
+        if (kept[t])
         {
-            if (!derive_status[t - first])
-            {
-                return derive_status[t - first];
-            }
-            if (derived[t - first])
-            {
-                cache_->put(t, std::move(derived[t - first]));
-                derived[t - first].reset();
-            }
+            derived.data = std::make_shared<TileData>();
+            derived.data->soup = std::move(*kept[t]);
+            kept[t].reset();
+            derived.status = apply_weld(t, *derived.data);
+            derive(*derived.data);
         }
+        return derived;
+    };
+    const auto cache_tile = [&](std::size_t t, DerivedTile&& derived) -> Status
+    {
+        if (derived.status && derived.data)
+        {
+            cache_->put(t, std::move(derived.data));
+        }
+        return derived.status;
+    };
+    if (Status derived =
+            make_in_parallel_take_in_order<DerivedTile>(tiles_.size(), 1, derive_tile, cache_tile);
+        !derived)
+    {
+        return derived;
     }
     return check_overlaps(mean_edge);
 }

@@ -1,7 +1,9 @@
 #pragma once
-// Per-building work of a city output made in parallel and taken in building order: how a writer
-// that streams one file (CityJSON, CityJSONSeq) uses every thread of the run and still writes the
-// same bytes for any thread count.
+//! \file in_order.h
+//! Work made in parallel and taken in order: how opening a city decodes its tiles on every thread
+//! and still folds them in tile order, and how a city writer that streams one file (CityJSON,
+//! CityJSONSeq) encodes buildings on every thread and still writes the same bytes for any thread
+//! count.
 
 #include <algorithm>
 #include <atomic>
@@ -14,22 +16,23 @@
 
 #include "citylod/core/status.h"
 
-namespace citylod::scheduler::detail
+namespace citylod::tiler
 {
 
 //! make(i) for every i in [0, count) on the threads of the current arena, then take(i, made) in
-//! the order of i, one at a time. At most two items per thread are made and not yet taken, so a
-//! writer holds a few buildings, never the city. \return the first failure of take (which sees
-//! the failures of make as it takes them), or success; nothing is taken after it.
+//! the order of i, one at a time. At most \p per_thread items per thread are made and not yet
+//! taken, so memory holds a few items, never all of them. \return the first failure of take (which
+//! sees the failures of make as it takes them), or success; nothing is taken after it.
 template <class Made, class Make, class Take>
-[[nodiscard]] Status make_in_parallel_take_in_order(std::size_t count, Make&& make, Take&& take)
+[[nodiscard]] Status make_in_parallel_take_in_order(std::size_t count, int per_thread, Make&& make,
+                                                    Take&& take)
 {
     using Item = std::pair<std::size_t, std::optional<Made>>;
     Status failure = Status::success();
     std::atomic<bool> failed{false};
     std::size_t next = 0;
     const auto tokens =
-        static_cast<std::size_t>(2 * std::max(1, tbb::this_task_arena::max_concurrency()));
+        static_cast<std::size_t>(std::max(1, per_thread * tbb::this_task_arena::max_concurrency()));
     tbb::parallel_pipeline(
         tokens,
         tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
@@ -65,4 +68,4 @@ template <class Made, class Make, class Take>
     return failure;
 }
 
-}  // namespace citylod::scheduler::detail
+}  // namespace citylod::tiler
