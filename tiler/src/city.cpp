@@ -384,10 +384,49 @@ Status CityImpl::index_tiles()
 {
     // Only the borders the scratch file cannot take wait here for the weld.
     std::vector<std::optional<TileBorder>> borders(tiles_.size());
+    // The decoded tiles within the cache budget, derived and cached once the weld is known.
     std::vector<std::shared_ptr<TileSoup>> kept(tiles_.size());
-    std::size_t kept_bytes = 0;
     TileStats total;
     tile_boxes_.assign(tiles_.size(), empty_box());
+    if (Status read = read_tiles(total, borders, kept); !read)
+    {
+        return read;
+    }
+    const double mean_edge =
+        total.edge_count > 0 ? total.edge_length_sum / static_cast<double>(total.edge_count) : 0.0;
+    weld_tolerance_ =
+        spec_.weld_tolerance_m > 0.0 ? spec_.weld_tolerance_m : kWeldEdgeFraction * mean_edge;
+    const double mean_face_area =
+        total.face_count > 0 ? total.area_sum / static_cast<double>(total.face_count) : 0.0;
+    clutter_area_ = spec_.min_component_area_m2 > 0.0 ? spec_.min_component_area_m2
+                                                      : kClutterFaceAreas * mean_face_area;
+    if (Status welded = weld(borders); !welded)
+    {
+        return welded;
+    }
+    if (weld_stats_.ambiguous_clusters > 0)
+    {
+        warnings_.push_back(spec_.input.string() + ": " +
+                            std::to_string(weld_stats_.ambiguous_clusters) +
+                            " groups of tile border vertices left unwelded: several vertices of "
+                            "one tile within the weld tolerance (" +
+                            std::to_string(weld_tolerance_) + " m)");
+    }
+    if (spec_.split == SplitStrategy::components && spec_.split_ground)
+    {
+        terrain_.finish(spec_.ground_window_m);
+    }
+    if (Status cached = cache_derived(kept); !cached)
+    {
+        return cached;
+    }
+    return check_overlaps(mean_edge);
+}
+
+Status CityImpl::read_tiles(TileStats& total, std::vector<std::optional<TileBorder>>& borders,
+                            std::vector<std::shared_ptr<TileSoup>>& kept)
+{
+    std::size_t kept_bytes = 0;
     // Tiles are decoded in parallel, then folded in tile order: the statistics, the weld and the
     // cache do not depend on the thread count, and at most one tile per thread is decoded and not
     // yet folded (memory: the cache budget plus that). A pipeline rather than batches of one tile
@@ -458,36 +497,11 @@ Status CityImpl::index_tiles()
         }
         return Status::success();
     };
-    if (Status indexed =
-            make_in_parallel_take_in_order<DecodedTile>(tiles_.size(), 1, decode_tile, fold_tile);
-        !indexed)
-    {
-        return indexed;
-    }
-    const double mean_edge =
-        total.edge_count > 0 ? total.edge_length_sum / static_cast<double>(total.edge_count) : 0.0;
-    weld_tolerance_ =
-        spec_.weld_tolerance_m > 0.0 ? spec_.weld_tolerance_m : kWeldEdgeFraction * mean_edge;
-    const double mean_face_area =
-        total.face_count > 0 ? total.area_sum / static_cast<double>(total.face_count) : 0.0;
-    clutter_area_ = spec_.min_component_area_m2 > 0.0 ? spec_.min_component_area_m2
-                                                      : kClutterFaceAreas * mean_face_area;
-    if (Status welded = weld(borders); !welded)
-    {
-        return welded;
-    }
-    if (weld_stats_.ambiguous_clusters > 0)
-    {
-        warnings_.push_back(spec_.input.string() + ": " +
-                            std::to_string(weld_stats_.ambiguous_clusters) +
-                            " groups of tile border vertices left unwelded: several vertices of "
-                            "one tile within the weld tolerance (" +
-                            std::to_string(weld_tolerance_) + " m)");
-    }
-    if (spec_.split == SplitStrategy::components && spec_.split_ground)
-    {
-        terrain_.finish(spec_.ground_window_m);
-    }
+    return make_in_parallel_take_in_order<DecodedTile>(tiles_.size(), 1, decode_tile, fold_tile);
+}
+
+Status CityImpl::cache_derived(std::vector<std::shared_ptr<TileSoup>>& kept)
+{
     // Deriving a tile's grid or components is per tile too: in parallel, at most one tile per
     // thread of derived data beyond the cache's, put in tile order.
     struct DerivedTile
@@ -516,13 +530,7 @@ Status CityImpl::index_tiles()
         }
         return derived.status;
     };
-    if (Status derived =
-            make_in_parallel_take_in_order<DerivedTile>(tiles_.size(), 1, derive_tile, cache_tile);
-        !derived)
-    {
-        return derived;
-    }
-    return check_overlaps(mean_edge);
+    return make_in_parallel_take_in_order<DerivedTile>(tiles_.size(), 1, derive_tile, cache_tile);
 }
 
 Status CityImpl::check_overlaps(double mean_edge_m)

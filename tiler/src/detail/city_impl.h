@@ -65,6 +65,12 @@ public:
 
 private:
     Status index_tiles();
+    //! The pass over the tiles: statistics into \p total, borders the scratch file cannot take
+    //! into \p borders, decoded tiles within the cache budget into \p kept.
+    Status read_tiles(TileStats& total, std::vector<std::optional<TileBorder>>& borders,
+                      std::vector<std::shared_ptr<TileSoup>>& kept);
+    //! Welds, derives and caches the tiles of \p kept (emptied).
+    Status cache_derived(std::vector<std::shared_ptr<TileSoup>>& kept);
     Status check_overlaps(double mean_edge_m);
     Status index_components();
     Status index_footprints();
