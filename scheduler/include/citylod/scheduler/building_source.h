@@ -1,7 +1,7 @@
 #pragma once
 //! \file building_source.h
-//! The buildings a city writer (CityJSON, CityJSONSeq, 3D Tiles) goes through, one at a time: a
-//! city's meshes do not fit in memory together, so the writers ask for one building, write it and
+//! The buildings a city writer (CityJSON, CityJSONSeq, 3D Tiles) goes through, a few at a time: a
+//! city's meshes do not fit in memory together, so the writers ask for a building, write it and
 //! let it go. What a writer needs of the whole city first (CityJSON's transform and extent, the
 //! tileset's origin) comes from the LODs' bounding boxes, which a source keeps once seen.
 
@@ -39,15 +39,17 @@ public:
     [[nodiscard]] virtual std::size_t size() const = 0;
     //! The id of building \p index without loading it (ids are checked before anything loads).
     [[nodiscard]] virtual const std::string& id(std::size_t index) const = 0;
-    //! Building \p index with its LOD meshes; they stay alive as long as the returned pointer, and
-    //! the writers drop it before asking for the next building. \return the error of a building
-    //! that cannot be read (io_error or parse_error naming its file).
+    //! Building \p index with its LOD meshes; they stay alive as long as the returned pointer. The
+    //! CityJSON writers call it from several threads at once (two buildings per thread of the
+    //! arena in flight), the 3D Tiles writer one building at a time. \return the error of a
+    //! building that cannot be read (io_error or parse_error naming its file).
     [[nodiscard]] virtual Result<std::shared_ptr<const BuildingOutput>> load(
         std::size_t index) const = 0;
 
     //! Every LOD's bounds of building \p index, finest first. The first call loads the building and
     //! checks it as the writers do (bad_params for a missing or empty mesh, a face_region of the
-    //! wrong size, no LOD); later calls return the kept bounds without loading.
+    //! wrong size, no LOD); later calls return the kept bounds without loading. From one thread
+    //! only: the writers take every building's bounds before they load any in parallel.
     [[nodiscard]] Result<std::vector<LodBounds>> bounds(std::size_t index) const;
 
 private:
