@@ -291,7 +291,10 @@ ObjectCodec<RunConfig> make_run_config_codec()
                "worker threads; null = SLURM_CPUS_PER_TASK when set, else all cores")
         .field("memory_budget_mb", &RunConfig::memory_budget_mb, number(non_negative),
                "buildings in flight stay under this estimate, MB; 0 = half the machine's memory")
-        .field("tile_cache_mb", &RunConfig::tile_cache_mb, number(non_negative),
+        // Bounded so the byte count it becomes fits a size_t (1 PiB: beyond any machine).
+        .field("tile_cache_mb", &RunConfig::tile_cache_mb,
+               number([](const double& mb)
+                      { return mb >= 0.0 && mb <= 1e9 ? "" : "must be in [0, 1e9]"; }),
                "decoded tiles kept for the next building, MB, on top of memory_budget_mb; 0 = "
                "only the tile last used")
         .field("limits", &RunConfig::limits, limits_codec().codec(),

@@ -169,7 +169,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadDocument{R"({"threads": 0})", "city.json: /threads: must be >= 1"},
         BadDocument{R"({"shards": 1001})", "city.json: /shards: must be in [0, 1000]"},
         BadDocument{R"({"memory_budget_mb": -1})", "city.json: /memory_budget_mb: must be >= 0"},
-        BadDocument{R"({"tile_cache_mb": -1})", "city.json: /tile_cache_mb: must be >= 0"},
+        BadDocument{R"({"tile_cache_mb": -1})", "city.json: /tile_cache_mb: must be in [0, 1e9]"},
+        BadDocument{R"({"tile_cache_mb": 1e300})",
+                    "city.json: /tile_cache_mb: must be in [0, 1e9]"},
         BadDocument{R"({"split": {"strategy": "voronoi"}})",
                     "city.json: /split/strategy: must be one of components, footprints, got "
                     "'voronoi'"},
