@@ -420,4 +420,42 @@ TriangleBvh::Hit TriangleBvh::closest(const Vec3d& p, std::uint32_t hint) const
     return best;
 }
 
+std::vector<std::uint32_t> TriangleBvh::within(const Vec3d& p, double radius) const
+{
+    std::vector<std::uint32_t> found;
+    if (nodes_.empty() || !(radius >= 0.0))
+    {
+        return found;
+    }
+    const double radius_squared = radius * radius;
+    std::array<std::uint32_t, kMaxStack> stack;
+    std::size_t top = 0;
+    stack[top++] = 0;
+    while (top > 0)
+    {
+        const Node& node = nodes_[stack[--top]];
+        if (box_distance_squared(node, p) > radius_squared)
+        {
+            continue;
+        }
+        if (node.count == 0)
+        {
+            stack[top++] = node.first;
+            stack[top++] = node.first + 1;
+            continue;
+        }
+        for (std::uint32_t slot = node.first; slot < node.first + node.count; ++slot)
+        {
+            const auto& t = corners_[slot];
+            if ((p - closest_point_on_triangle(p, t[0], t[1], t[2]).point).sqrnorm() <=
+                radius_squared)
+            {
+                found.push_back(original_[slot]);
+            }
+        }
+    }
+    std::sort(found.begin(), found.end());
+    return found;
+}
+
 }  // namespace citylod::detail

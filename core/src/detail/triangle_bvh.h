@@ -40,6 +40,9 @@ public:
     //! a triangle index (e.g. the previous query's answer), only speeds the search up.
     [[nodiscard]] Hit closest(const Vec3d& p, std::uint32_t hint = kNoTriangle) const;
 
+    //! Indices of every triangle at most \p radius from \p p, in increasing order.
+    [[nodiscard]] std::vector<std::uint32_t> within(const Vec3d& p, double radius) const;
+
     [[nodiscard]] std::size_t triangle_count() const { return corners_.size(); }
     [[nodiscard]] std::size_t node_count() const { return nodes_.size(); }
     //! Longest root-to-leaf path (the root alone has depth 1).

@@ -194,6 +194,41 @@ TEST(MetricsBvh, QueriesEqualBruteForce)
     }
 }
 
+TEST(MetricsBvh, TrianglesWithinARadiusEqualBruteForce)
+{
+    const auto building = synth::make_building(
+        {.shape = synth::Shape::gable, .edge_length_m = 0.8, .noise_ratio = 0.2, .seed = 4});
+    const auto triangles = triangles_of(building.noisy);
+    const detail::TriangleBvh bvh(triangles);
+    const BoundingBox box = bounding_box(building.noisy);
+    TestRandom random(9);
+    std::size_t total_found = 0;
+    for (int q = 0; q < 500; ++q)
+    {
+        Vec3d p;
+        for (int k = 0; k < 3; ++k)
+        {
+            p[k] = random.uniform(box.min[k] - 1.0, box.max[k] + 1.0);
+        }
+        const double radius = random.uniform(0.0, 3.0);
+        std::vector<std::uint32_t> expected;
+        for (std::uint32_t t = 0; t < triangles.size(); ++t)
+        {
+            const auto& c = triangles[t];
+            const Vec3d on = detail::closest_point_on_triangle(p, c[0], c[1], c[2]).point;
+            if ((p - on).sqrnorm() <= radius * radius)
+            {
+                expected.push_back(t);
+            }
+        }
+        EXPECT_EQ(bvh.within(p, radius), expected) << "query " << q;
+        total_found += expected.size();
+    }
+    EXPECT_GT(total_found, 500U);  // the queries do reach the surface
+    EXPECT_TRUE(bvh.within(Vec3d(0, 0, 0), -1.0).empty());
+    EXPECT_TRUE(detail::TriangleBvh().within(Vec3d(0, 0, 0), 1.0).empty());
+}
+
 TEST(MetricsBvh, ManyEqualCentroidsStillBuildAndAnswer)
 {
     // Every triangle has the same centroid: no SAH split exists, the median fallback must cope.

@@ -2,21 +2,22 @@
 // several noise levels and seeds (the other tests use one noise level and seed per shape and check
 // the final mesh only) and on the real reconstructions of the shared data set:
 // - EveryStageKeepsAValidMesh: no NaN, no degenerate face, no non-manifold vertex or edge;
-// - DISABLED_OutputTurnsNoFaceOver: the core's output (the mesh collapse leaves, and the LOD
-//   snapshots of simplify) has no face turned by more than 90 degrees against the reference
-//   surface around it. Not met everywhere yet, hence disabled: the collapse removes the faces
-//   still turned over when it ends (CollapseParams::remove_turned_faces,
-//   core/src/collapse_engine_repair.cpp), within its largest quadric error or, for folds, by the
-//   collapse or edge flip that moves the surface least (by a quarter edge at most). Left: 9 faces
-//   in the final outputs of 5 cases (the tower at 15% and 30% noise, the dormers at 30%, the dome
-//   at 30% and b9_mesh) and 23 in the half-way LODs of 11 cases, whose every removal would move
-//   the surface further or turn or flatten another face;
+// - OutputTurnsNoFaceOverBeyondTheKnownFolds: the core's output (simplify's mesh and its LOD
+//   snapshots; the mesh collapse leaves on the real meshes) has no face turned by more than 90
+//   degrees against the reference surface around it, except the folds of a table of known cases,
+//   which may not grow: the collapse removes the faces still turned over when it ends
+//   (CollapseParams::remove_turned_faces, core/src/collapse_engine_repair.cpp), within its largest
+//   quadric error or, for folds, by the collapse or edge flip that moves the surface least (by a
+//   quarter edge at most). Left: 5 faces in the final outputs of 4 cases (the tower at 15% and 30%
+//   noise, building.off and b9_mesh) and 23 in the half-way LODs of 11 cases, whose every removal
+//   would move the surface further or turn or flatten another face;
 // - DISABLED_FilterAndSegmentTurnNoFaceOver: the same for the intermediate meshes of filter and
 //   segment. Not guaranteed: the filter's fold guard keeps eq. (5) from turning a face over
 //   against the input's surface in one step, but faces where creases meet (dormers, the tower's
 //   rim, the block's party walls) still end turned over against the truth from 15% noise on, and
 //   segment keeps some of them; the collapse removes most of them.
-// Counts per case in docs/reliability.md. Run them with --gtest_also_run_disabled_tests.
+// Counts per case in docs/reliability.md. Run the disabled one with
+// --gtest_also_run_disabled_tests.
 //
 // The flip reference: for filter and segment, which keep the connectivity, the same face of the
 // clean truth (synthetic) or the face's vertex neighbourhood in the input (real meshes, where a
@@ -24,7 +25,9 @@
 // face's centroid.
 
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -40,6 +43,7 @@
 #include "citylod/core/simplify.h"
 #include "citylod/synth/building.h"
 
+#include "../../../core/src/detail/triangle_bvh.h"
 #include "mesh_checks.h"
 
 namespace citylod
@@ -139,39 +143,28 @@ std::size_t flipped_against_regions(const Mesh& mesh, const Mesh& reference)
 // plus \p slack) agrees with to within 90 degrees. Both meshes must share their origin.
 std::size_t flipped_against_nearest(const Mesh& mesh, const Mesh& reference, double slack)
 {
-    struct Triangle
-    {
-        Vec3d a, b, c, normal;
-    };
-    std::vector<Triangle> triangles;
+    std::vector<std::array<Vec3d, 3>> triangles;
+    std::vector<Vec3d> normals;
     for (auto f : reference.faces())
     {
         auto fv = reference.cfv_iter(f);
         const Vec3d a = reference.point(*fv);
         const Vec3d b = reference.point(*++fv);
         const Vec3d c = reference.point(*++fv);
-        triangles.push_back({a, b, c, geometric_normal(reference, f)});
+        triangles.push_back({a, b, c});
+        normals.push_back(geometric_normal(reference, f));
     }
-    std::vector<double> distance(triangles.size());
+    const detail::TriangleBvh bvh(triangles);
     std::size_t flipped = 0;
     for (auto f : mesh.faces())
     {
         const Vec3d centroid = mesh.calc_face_centroid(f);
         const Vec3d normal = geometric_normal(mesh, f);
-        double closest = std::numeric_limits<double>::max();
-        for (std::size_t t = 0; t < triangles.size(); ++t)
-        {
-            distance[t] = testing::point_triangle_distance(centroid, triangles[t].a, triangles[t].b,
-                                                           triangles[t].c);
-            closest = std::min(closest, distance[t]);
-        }
+        const double closest = std::sqrt(bvh.closest(centroid).distance_squared);
         double best = -1.0;
-        for (std::size_t t = 0; t < triangles.size(); ++t)
+        for (std::uint32_t t : bvh.within(centroid, closest + slack))
         {
-            if (distance[t] <= closest + slack)
-            {
-                best = std::max(best, OpenMesh::dot(normal, triangles[t].normal));
-            }
+            best = std::max(best, OpenMesh::dot(normal, normals[t]));
         }
         flipped += best < 0.0 ? 1U : 0U;
     }
@@ -195,6 +188,14 @@ CollapseParams collapse_params_for(Shape shape, std::size_t planes)
 }
 
 using ShapeCase = std::tuple<Shape, double, std::uint64_t>;
+
+// The test name suffix, e.g. tower_noise30_seed1.
+std::string case_name(const ShapeCase& c)
+{
+    return std::string(synth::to_string(std::get<0>(c))) + "_noise" +
+           std::to_string(static_cast<int>(std::get<1>(c) * 100)) + "_seed" +
+           std::to_string(std::get<2>(c));
+}
 
 class StagesOnSyntheticShapes : public ::testing::TestWithParam<ShapeCase>
 {
@@ -249,20 +250,33 @@ TEST_P(StagesOnSyntheticShapes, DISABLED_FilterAndSegmentTurnNoFaceOver)
                });
 }
 
-TEST_P(StagesOnSyntheticShapes, DISABLED_OutputTurnsNoFaceOver)
+// Folds the collapse cannot remove yet (see the top of the file), per case: faces turned over in
+// the final output and in the half-way LOD, as counted with GCC 12 -O2. Any other case must have
+// none, and these no more.
+struct KnownTurned
+{
+    std::size_t final_output = 0;
+    std::size_t half_way = 0;
+};
+
+const std::map<std::string, KnownTurned>& known_turned_faces()
+{
+    static const std::map<std::string, KnownTurned> known = {
+        {"flat_noise30_seed1", {0, 1}},    {"hip_noise30_seed1", {0, 1}},
+        {"dormers_noise30_seed1", {0, 2}}, {"dormers_noise30_seed7", {0, 2}},
+        {"tower_noise15_seed1", {1, 2}},   {"tower_noise15_seed7", {0, 2}},
+        {"tower_noise30_seed1", {1, 4}},   {"tower_noise30_seed7", {0, 6}},
+        {"dome_noise15_seed7", {0, 1}},    {"block_noise30_seed1", {0, 1}},
+        {"block_noise30_seed7", {0, 1}}};
+    return known;
+}
+
+// Through simplify with an LOD half-way to the target: its mesh is the collapse's output, and the
+// snapshots are outputs too.
+TEST_P(StagesOnSyntheticShapes, OutputTurnsNoFaceOverBeyondTheKnownFolds)
 {
     const auto b = building_for(GetParam());
     const double slack = 0.5 * b.mean_edge_length_m;
-    run_stages(b, std::get<0>(GetParam()),
-               [&b, slack](const std::string& stage, const Mesh& mesh)
-               {
-                   if (stage == "collapse")
-                   {
-                       EXPECT_EQ(flipped_against_nearest(mesh, b.clean, slack), 0U)
-                           << "after collapse (" << mesh.n_faces() << " faces)";
-                   }
-               });
-    // Through simplify, with an LOD half-way to the same target: the snapshots are outputs too.
     const Shape shape = std::get<0>(GetParam());
     SimplifyParams params;
     params.collapse = collapse_params_for(shape, b.planes.size());
@@ -276,13 +290,17 @@ TEST_P(StagesOnSyntheticShapes, DISABLED_OutputTurnsNoFaceOver)
     Mesh mesh = b.noisy;
     auto simplified = simplify(mesh, params, lods);
     ASSERT_TRUE(simplified.ok()) << simplified.status.detail;
-    EXPECT_EQ(flipped_against_nearest(mesh, b.clean, slack), 0U) << "simplify";
     ASSERT_EQ(simplified->collapse.lods.size(), 2U);
-    for (const LodSnapshot& lod : simplified->collapse.lods)
-    {
-        EXPECT_EQ(flipped_against_nearest(lod.mesh, b.clean, slack), 0U)
-            << "LOD of " << lod.target_vertices << " vertices (" << lod.mesh.n_faces() << " faces)";
-    }
+    const auto known = known_turned_faces().find(case_name(GetParam()));
+    const KnownTurned allowed = known == known_turned_faces().end() ? KnownTurned{} : known->second;
+    const std::size_t final_output = flipped_against_nearest(mesh, b.clean, slack);
+    EXPECT_LE(final_output, allowed.final_output) << "output (" << mesh.n_faces() << " faces)";
+    EXPECT_EQ(flipped_against_nearest(simplified->collapse.lods[1].mesh, b.clean, slack),
+              final_output)
+        << "the LOD at the target is the output";
+    const Mesh& half_way = simplified->collapse.lods[0].mesh;
+    EXPECT_LE(flipped_against_nearest(half_way, b.clean, slack), allowed.half_way)
+        << "half-way LOD (" << half_way.n_faces() << " faces)";
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -292,13 +310,7 @@ INSTANTIATE_TEST_SUITE_P(
                                          Shape::block, Shape::torus),
                        ::testing::Values(0.0, 0.15, 0.3),
                        ::testing::Values(std::uint64_t{1}, std::uint64_t{7})),
-    [](const auto& param_info)
-    {
-        // std::get, not a structured binding: its commas would split the macro's arguments.
-        return std::string(synth::to_string(std::get<0>(param_info.param))) + "_noise" +
-               std::to_string(static_cast<int>(std::get<1>(param_info.param) * 100)) + "_seed" +
-               std::to_string(std::get<2>(param_info.param));
-    });
+    [](const auto& param_info) { return case_name(param_info.param); });
 
 class StagesOnRealMeshes : public ::testing::TestWithParam<const char*>
 {
@@ -338,16 +350,21 @@ TEST_P(StagesOnRealMeshes, EveryStageKeepsAValidMesh)
                        { EXPECT_EQ(stage_problem(mesh), "") << "after " << stage; });
 }
 
-// The collapse must leave no face that disagrees with every input face near it.
-TEST_P(StagesOnRealMeshes, DISABLED_OutputTurnsNoFaceOver)
+// The collapse must leave no face that disagrees with every input face near it, beyond the folds
+// it cannot remove yet (see the top of the file): no more than their known count.
+TEST_P(StagesOnRealMeshes, OutputTurnsNoFaceOverBeyondTheKnownFolds)
 {
+    static const std::map<std::string, std::size_t> known = {{"building", 1}, {"b9_mesh", 2}};
+    const std::string stem = std::filesystem::path(GetParam()).stem().string();
+    const std::size_t allowed = known.contains(stem) ? known.at(stem) : 0U;
     run_stages_on_file(
         GetParam(),
-        [](const std::string& stage, const Mesh& before, const Mesh& mesh)
+        [allowed](const std::string& stage, const Mesh& before, const Mesh& mesh)
         {
             if (stage == "collapse")
             {
-                EXPECT_EQ(flipped_against_nearest(mesh, before, 0.5 * mean_edge_length(before)), 0U)
+                EXPECT_LE(flipped_against_nearest(mesh, before, 0.5 * mean_edge_length(before)),
+                          allowed)
                     << "after collapse (" << mesh.n_faces() << " faces)";
             }
         });
