@@ -10,7 +10,7 @@
 // A fold turned by more than 90 degrees whose every such collapse would exceed the collapse's
 // largest quadric error (a crease vertex removed, or an LOD taken before costly collapses began)
 // gets a second chance: the collapse or edge flip that moves the surface around it least, within
-// a quarter of the mean edge (docs/reliability.md, geometry robustness).
+// 0.35 mean edges (docs/reliability.md, geometry robustness).
 
 #include <algorithm>
 #include <array>
@@ -26,11 +26,12 @@ namespace citylod::detail
 namespace
 {
 
-// How far a fold's second-chance repair may move the surface, in mean edges. Chosen by us: half
-// an edge left 3 folds instead of 9 in the half-way LODs of the synthetic shapes other than the
-// tower but cost dormers 30% seed 1 23% of its Hausdorff distance; a quarter kept every Hausdorff
-// distance within 1.2% (docs/reliability.md).
-constexpr double kFoldMoveRatio = 0.25;
+// How far a fold's second-chance repair may move the surface, in mean edges. Chosen by us on the
+// robustness test's 63 cases (docs/reliability.md): against a quarter edge, 0.35 removes 2 more
+// folds from the final outputs and 4 from the half-way LODs, leaves every Hausdorff distance
+// unchanged or lower and costs at most 2.9% of mean error (half-way LODs; final outputs 0.6% at
+// most); half an edge removes 1 more but costs the noisy block's output 11% of mean error.
+constexpr double kFoldMoveRatio = 0.35;
 
 V3 face_normal(const Mesh& mesh, FaceHandle f)
 {

@@ -7,10 +7,10 @@
 //   degrees against the reference surface around it, except the folds of a table of known cases,
 //   which may not grow: the collapse removes the faces still turned over when it ends
 //   (CollapseParams::remove_turned_faces, core/src/collapse_engine_repair.cpp), within its largest
-//   quadric error or, for folds, by the collapse or edge flip that moves the surface least (by a
-//   quarter edge at most). Left: 5 faces in the final outputs of 4 cases (the tower at 15% and 30%
-//   noise, building.off and b9_mesh) and 23 in the half-way LODs of 11 cases, whose every removal
-//   would move the surface further or turn or flatten another face;
+//   quadric error or, for folds, by the collapse or edge flip that moves the surface least (by
+//   0.35 mean edges at most). Left: 3 faces in the final outputs of 3 cases (the tower at 30%
+//   noise, building.off and b9_mesh) and 19 in the half-way LODs of 9 cases, whose every removal
+//   would move the surface further, turn or flatten another face, or fail the link condition;
 // - DISABLED_FilterAndSegmentTurnNoFaceOver: the same for the intermediate meshes of filter and
 //   segment. Not guaranteed: the filter's fold guard keeps eq. (5) from turning a face over
 //   against the input's surface in one step, but faces where creases meet (dormers, the tower's
@@ -262,9 +262,8 @@ struct KnownTurned
 const std::map<std::string, KnownTurned>& known_turned_faces()
 {
     static const std::map<std::string, KnownTurned> known = {
-        {"flat_noise30_seed1", {0, 1}},    {"hip_noise30_seed1", {0, 1}},
-        {"dormers_noise30_seed1", {0, 2}}, {"dormers_noise30_seed7", {0, 2}},
-        {"tower_noise15_seed1", {1, 2}},   {"tower_noise15_seed7", {0, 2}},
+        {"dormers_noise30_seed1", {0, 2}}, {"dormers_noise30_seed7", {0, 1}},
+        {"tower_noise15_seed1", {0, 1}},   {"tower_noise15_seed7", {0, 2}},
         {"tower_noise30_seed1", {1, 4}},   {"tower_noise30_seed7", {0, 6}},
         {"dome_noise15_seed7", {0, 1}},    {"block_noise30_seed1", {0, 1}},
         {"block_noise30_seed7", {0, 1}}};
@@ -354,7 +353,7 @@ TEST_P(StagesOnRealMeshes, EveryStageKeepsAValidMesh)
 // it cannot remove yet (see the top of the file): no more than their known count.
 TEST_P(StagesOnRealMeshes, OutputTurnsNoFaceOverBeyondTheKnownFolds)
 {
-    static const std::map<std::string, std::size_t> known = {{"building", 1}, {"b9_mesh", 2}};
+    static const std::map<std::string, std::size_t> known = {{"building", 1}, {"b9_mesh", 1}};
     const std::string stem = std::filesystem::path(GetParam()).stem().string();
     const std::size_t allowed = known.contains(stem) ? known.at(stem) : 0U;
     run_stages_on_file(
