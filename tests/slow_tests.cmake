@@ -9,6 +9,7 @@ set(citylod_slow_tests
     Shapes/SimplifyShapes.OutputIsValidAndCloseToTheTruth/dome
     Shapes/SimplifyShapes.OutputIsValidAndCloseToTheTruth/block
     SimplifyBlock.TwiceThePlanesKeepsEveryPlaneAndTheGroundCorners
+    SimplifyBlock.AtTwentyPercentNoiseTheDefaultTargetKeepsEveryPlane
     Files/RealCityJson.DensifiedBuildingsLieOnTheirTruthPlanes/zurich
     FilterGable.WithoutBetaTheRidgeIsRounded
     CityFootprints.PerTileJobsCoverEveryBuildingOnce)

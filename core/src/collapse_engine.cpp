@@ -355,10 +355,14 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
                 continue;
             }
             const Vec3d p = edge_state_[ei].placement;
-            const HalfedgeHandle h = check(e, p);
+            HalfedgeHandle blocking;
+            const HalfedgeHandle h = check(e, p, &blocking);
             if (!h.is_valid())
             {
-                defer(e);
+                if (!(blocking.is_valid() && flip_blocking_edge(blocking)))
+                {
+                    defer(e);
+                }
                 continue;
             }
             const Quadric q =

@@ -3,11 +3,15 @@
 
 #include <algorithm>
 
+#include <cmath>
+#include <numbers>
+
 #include "detail/collapse_engine.h"
 
 namespace citylod::detail
 {
-CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec3d& p) const
+CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec3d& p,
+                                                     HalfedgeHandle* blocking) const
 {
     // Every surviving face around from or to is (moved, a, b) with a, b its other corners in order;
     // it becomes (p, a, b). Qualities are compared squared, normal angles through squared dot
@@ -45,6 +49,10 @@ CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec
                 if (!(area_after > 0.0) || quality_after < kMinQuality * kMinQuality)
                 {
                     refused = true;
+                    if (blocking != nullptr)
+                    {
+                        *blocking = mesh_.next_halfedge_handle(g);
+                    }
                     return;
                 }
                 const V3 n_before = cross(a - m, b - m);
@@ -94,7 +102,7 @@ CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec
     return worst_after < worst_before ? Validity::sliver : Validity::ok;
 }
 
-HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p)
+HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p, HalfedgeHandle* blocking)
 {
     // The link condition is symmetric in the two directions, so the edge's first halfedge is
     // collapsed: its to-vertex survives at p.
@@ -113,7 +121,7 @@ HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p)
             return HalfedgeHandle();
         }
     }
-    switch (faces_after(h, p))
+    switch (faces_after(h, p, blocking))
     {
         case Validity::ok:
             break;
@@ -125,6 +133,57 @@ HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p)
             return HalfedgeHandle();
     }
     return h;
+}
+
+bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
+{
+    // h = (a -> b) in face f = (a, b, c), its opposite in g = (b, a, d); the flip makes (a, d, c)
+    // and (b, c, d). Only inside one planar region, where it leaves the surface where it is, and
+    // only when the pair is not locally Delaunay (the angles at c and d sum to more than pi), so
+    // that flips cannot undo each other.
+    const EdgeHandle e = mesh_.edge_handle(h);
+    if (!use_structure_ || blocking_flips_ >= mesh_.n_edges() || mesh_.is_boundary(e) ||
+        !mesh_.is_flip_ok(e))
+    {
+        return false;
+    }
+    const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
+    const FaceHandle f = mesh_.face_handle(h);
+    const FaceHandle g = mesh_.face_handle(o);
+    const int region = face_region(f);
+    if (region < 0 || face_region(g) != region)
+    {
+        return false;
+    }
+    const V3 a = load(point(mesh_.from_vertex_handle(h)));
+    const V3 b = load(point(mesh_.to_vertex_handle(h)));
+    const V3 c = load(point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h))));
+    const V3 d = load(point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o))));
+    const auto angle = [](const V3& at, const V3& u, const V3& v)
+    { return std::atan2(std::sqrt(sqrnorm(cross(u - at, v - at))), dot(u - at, v - at)); };
+    if (angle(c, a, b) + angle(d, a, b) <= std::numbers::pi + 1e-9)
+    {
+        return false;
+    }
+    const V3 left = cross(d - a, c - a);
+    const V3 right = cross(c - b, d - b);
+    if (triangle_quality(a, d, c) < kMinQuality || triangle_quality(b, c, d) < kMinQuality ||
+        leans_off(region, left, sqrnorm(left)) || leans_off(region, right, sqrnorm(right)) ||
+        !flip_keeps_orientation(h))
+    {
+        return false;
+    }
+    const VertexHandle corners[4] = {mesh_.from_vertex_handle(h), mesh_.to_vertex_handle(h),
+                                     mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)),
+                                     mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o))};
+    mesh_.flip(e);
+    ++blocking_flips_;
+    // Every edge of the two faces changed a neighbour: evaluated again, refused ones included.
+    for (const VertexHandle v : corners)
+    {
+        for_each_outgoing(mesh_, v, [&](HalfedgeHandle k) { mark_stale(mesh_.edge_handle(k)); });
+    }
+    return true;
 }
 
 }  // namespace citylod::detail

@@ -163,14 +163,21 @@ private:
     [[nodiscard]] bool refresh(EdgeHandle e);
     // Returns the halfedge to collapse (its to-vertex survives) or an invalid handle, counting the
     // refusal.
-    [[nodiscard]] HalfedgeHandle check(EdgeHandle e, const Vec3d& p);
+    // \p blocking, when given, gets the far edge of a face the collapse would make degenerate.
+    [[nodiscard]] HalfedgeHandle check(EdgeHandle e, const Vec3d& p,
+                                       HalfedgeHandle* blocking = nullptr);
+    // A collapse refused because a face would degenerate (a vertex of a thin fan whose far edge
+    // its neighbours' collapses left nearly straight) is unblocked by flipping that far edge, when
+    // both its faces are of one region and not locally Delaunay. Returns whether it flipped.
+    [[nodiscard]] bool flip_blocking_edge(HalfedgeHandle h);
     enum class Validity
     {
         ok,
         flip,
         sliver,
     };
-    [[nodiscard]] Validity faces_after(HalfedgeHandle h, const Vec3d& p) const;
+    [[nodiscard]] Validity faces_after(HalfedgeHandle h, const Vec3d& p,
+                                       HalfedgeHandle* blocking = nullptr) const;
     void apply(HalfedgeHandle h, const Vec3d& p, double error_m);
     [[nodiscard]] bool reached(std::size_t target) const;
     [[nodiscard]] LodSnapshot snapshot(std::size_t target, bool was_reached);
@@ -226,6 +233,7 @@ private:
     std::size_t target_vertices_ = 0;
     std::size_t target_faces_ = 0;
     double max_error_m_ = 0.0;
+    std::size_t blocking_flips_ = 0;
     CollapseReport report_;
 };
 

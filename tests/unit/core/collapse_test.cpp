@@ -335,6 +335,34 @@ TEST(SimplifyBlock, TwiceThePlanesKeepsEveryPlaneAndTheGroundCorners)
     }
 }
 
+// At 20% noise the collapse used to get stuck on thin fans at the walls' feet (a vertex whose
+// removal would leave a straight triangle along the foot line) and ate ground corners instead:
+// 5-11 of 12 planes, mean error 0.2-0.5 m. Flipping the fan's far edge inside the ground region
+// unblocks it (CollapseEngine::flip_blocking_edge).
+TEST(SimplifyBlock, AtTwentyPercentNoiseTheDefaultTargetKeepsEveryPlane)
+{
+    for (const std::uint64_t seed : {1U, 7U})
+    {
+        const auto b = synth::make_building(
+            {.shape = Shape::block, .edge_length_m = 0.4, .noise_ratio = 0.2, .seed = seed});
+        Mesh mesh = b.noisy;
+        const auto report = simplify(mesh);
+        ASSERT_TRUE(report.ok()) << report.status.detail;
+        EXPECT_EQ(testing::validity_problem(mesh), "");
+        EXPECT_LE(mesh.n_vertices(), 2 * report->planes) << "seed " << seed;
+        std::vector<ReferencePlane> truth;
+        for (const auto& plane : b.planes)
+        {
+            truth.push_back({plane.plane, plane.area_m2});
+        }
+        const auto fidelity = measure_plane_fidelity(truth, mesh);
+        ASSERT_TRUE(fidelity.ok()) << fidelity.status.detail;
+        EXPECT_EQ(fidelity->planes_present, b.planes.size()) << "seed " << seed;
+        EXPECT_LT(mean_symmetric_error(mesh, b.clean), 0.1 * b.mean_edge_length_m)
+            << "seed " << seed;
+    }
+}
+
 TEST_P(SimplifyShapes, OutputIsValidAndCloseToTheTruth)
 {
     const auto b =
