@@ -13,7 +13,7 @@ add_custom_target(unit_tests)
 # Discovers the GoogleTest cases of \p name with a timeout and the labels \p labels (a list). The
 # labels are set by a script ctest reads after the discovered tests: gtest_discover_tests writes its
 # PROPERTIES unquoted, which splits a list of labels and lost every property after it. Tests named in
-# slow_tests.cmake get the label `slow` too.
+# slow_tests.cmake (by name, or by a pattern of citylod_slow_test_patterns) get the label `slow` too.
 # NO_PRETTY_VALUES: a parameter's value printed as bytes would put stack garbage in the test name.
 function(citylod_discover_tests name labels timeout)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES TIMEOUT ${timeout})
@@ -25,6 +25,11 @@ function(citylod_discover_tests name labels timeout)
          "  include(\"${slow_list}\")\n"
          "  foreach(test IN LISTS ${name}_TESTS)\n"
          "    list(FIND citylod_slow_tests \${test} slow_index)\n"
+         "    foreach(pattern IN LISTS citylod_slow_test_patterns)\n"
+         "      if(test MATCHES \"\${pattern}\")\n"
+         "        set(slow_index 0)\n"
+         "      endif()\n"
+         "    endforeach()\n"
          "    if(NOT slow_index EQUAL -1)\n"
          "      set_tests_properties(\${test} PROPERTIES LABELS \"${labels};slow\")\n"
          "    endif()\n"

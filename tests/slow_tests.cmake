@@ -13,3 +13,8 @@ set(citylod_slow_tests
     Files/RealCityJson.DensifiedBuildingsLieOnTheirTruthPlanes/zurich
     FilterGable.WithoutBetaTheRidgeIsRounded
     CityFootprints.PerTileJobsCoverEveryBuildingOnce)
+# Whole parameterized families, as regular expressions. The turned-face checks run the stages that
+# EveryStageKeepsAValidMesh already runs under the sanitizers, for a geometric property; together
+# they took 91 s of sanitizer test time.
+set(citylod_slow_test_patterns
+    "OutputTurnsNoFaceOverBeyondTheKnownFolds")
