@@ -2,7 +2,6 @@
 // bound, then the faces that survive the collapse (flips, folds and slivers).
 
 #include <algorithm>
-
 #include <cmath>
 #include <numbers>
 

@@ -303,6 +303,18 @@ class SimplifyShapes : public ::testing::TestWithParam<Shape>
 {
 };
 
+// How many of \p b's true planes \p mesh still has (measure_plane_fidelity's criterion).
+std::size_t truth_planes_present(const synth::SyntheticBuilding& b, const Mesh& mesh)
+{
+    std::vector<ReferencePlane> truth;
+    for (const auto& plane : b.planes)
+    {
+        truth.push_back({plane.plane, plane.area_m2});
+    }
+    const auto fidelity = measure_plane_fidelity(truth, mesh);
+    return fidelity.ok() ? fidelity->planes_present : 0U;
+}
+
 // The truth of the block (four touching houses on a ground sheet with an open border) needs
 // exactly 2 x planes vertices. Refused edges that their neighbours' collapses made valid again
 // used to wait for the heap to run dry while corner cuts of 3.5-4 m went first: three of the
@@ -320,14 +332,7 @@ TEST(SimplifyBlock, TwiceThePlanesKeepsEveryPlaneAndTheGroundCorners)
         ASSERT_TRUE(report.ok()) << report.status.detail;
         EXPECT_EQ(testing::validity_problem(mesh), "");
         EXPECT_EQ(mesh.n_vertices(), 2 * b.planes.size()) << "seed " << seed;
-        std::vector<ReferencePlane> truth;
-        for (const auto& plane : b.planes)
-        {
-            truth.push_back({plane.plane, plane.area_m2});
-        }
-        const auto fidelity = measure_plane_fidelity(truth, mesh);
-        ASSERT_TRUE(fidelity.ok()) << fidelity.status.detail;
-        EXPECT_EQ(fidelity->planes_present, b.planes.size()) << "seed " << seed;
+        EXPECT_EQ(truth_planes_present(b, mesh), b.planes.size()) << "seed " << seed;
         const auto error = measure_surface_error(b.clean, mesh);
         ASSERT_TRUE(error.ok()) << error.status.detail;
         EXPECT_LT(error->hausdorff, 2.0 * b.mean_edge_length_m) << "seed " << seed;
@@ -350,14 +355,7 @@ TEST(SimplifyBlock, AtTwentyPercentNoiseTheDefaultTargetKeepsEveryPlane)
         ASSERT_TRUE(report.ok()) << report.status.detail;
         EXPECT_EQ(testing::validity_problem(mesh), "");
         EXPECT_LE(mesh.n_vertices(), 2 * report->planes) << "seed " << seed;
-        std::vector<ReferencePlane> truth;
-        for (const auto& plane : b.planes)
-        {
-            truth.push_back({plane.plane, plane.area_m2});
-        }
-        const auto fidelity = measure_plane_fidelity(truth, mesh);
-        ASSERT_TRUE(fidelity.ok()) << fidelity.status.detail;
-        EXPECT_EQ(fidelity->planes_present, b.planes.size()) << "seed " << seed;
+        EXPECT_EQ(truth_planes_present(b, mesh), b.planes.size()) << "seed " << seed;
         EXPECT_LT(mean_symmetric_error(mesh, b.clean), 0.1 * b.mean_edge_length_m)
             << "seed " << seed;
     }
