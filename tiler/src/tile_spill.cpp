@@ -107,33 +107,23 @@ TileSpill::~TileSpill()
 bool TileSpill::put(std::size_t tile, const TileSoup& soup)
 {
     std::lock_guard lock(mutex_);
-    if (fd_ < 0 || tile >= records_.size())
+    if (tile >= records_.size())
+    {
+        return false;
+    }
+    const auto at = append({{soup.points.data(), bytes_of(soup.points)},
+                            {soup.triangles.data(), bytes_of(soup.triangles)},
+                            {soup.boundary_vertices.data(), bytes_of(soup.boundary_vertices)}});
+    if (!at)
     {
         return false;
     }
     Record record;
-    record.offset = end_;
+    record.offset = *at;
     record.points = soup.points.size();
     record.triangles = soup.triangles.size();
     record.boundary = soup.boundary_vertices.size();
     record.bbox = soup.bbox;
-    if (!leaves_room(fd_, bytes_of(soup.points) + bytes_of(soup.triangles) +
-                              bytes_of(soup.boundary_vertices)))
-    {
-        return false;
-    }
-    std::uint64_t at = end_;
-    const bool written =
-        write_all(fd_, soup.points.data(), bytes_of(soup.points), at) &&
-        write_all(fd_, soup.triangles.data(), bytes_of(soup.triangles),
-                  at += bytes_of(soup.points)) &&
-        write_all(fd_, soup.boundary_vertices.data(), bytes_of(soup.boundary_vertices),
-                  at += bytes_of(soup.triangles));
-    if (!written)
-    {
-        return false;
-    }
-    end_ = at + bytes_of(soup.boundary_vertices);
     record.present = true;
     records_[tile] = record;
     return true;
@@ -147,27 +137,20 @@ bool TileSpill::has(std::size_t tile) const
 
 std::optional<TileSoup> TileSpill::get(std::size_t tile) const
 {
-    Record record;
+    const auto record = record_with(tile, &Record::present);
+    if (!record)
     {
-        std::lock_guard lock(mutex_);
-        if (fd_ < 0 || tile >= records_.size() || !records_[tile].present)
-        {
-            return std::nullopt;
-        }
-        record = records_[tile];
+        return std::nullopt;
     }
     TileSoup soup;
-    soup.points.resize(record.points);
-    soup.triangles.resize(record.triangles);
-    soup.boundary_vertices.resize(record.boundary);
-    soup.bbox = record.bbox;
-    std::uint64_t at = record.offset;
-    const bool read = read_all(fd_, soup.points.data(), bytes_of(soup.points), at) &&
-                      read_all(fd_, soup.triangles.data(), bytes_of(soup.triangles),
-                               at += bytes_of(soup.points)) &&
-                      read_all(fd_, soup.boundary_vertices.data(), bytes_of(soup.boundary_vertices),
-                               at += bytes_of(soup.triangles));
-    if (!read)
+    soup.points.resize(record->points);
+    soup.triangles.resize(record->triangles);
+    soup.boundary_vertices.resize(record->boundary);
+    soup.bbox = record->bbox;
+    if (!read_parts(record->offset,
+                    {{soup.points.data(), bytes_of(soup.points)},
+                     {soup.triangles.data(), bytes_of(soup.triangles)},
+                     {soup.boundary_vertices.data(), bytes_of(soup.boundary_vertices)}}))
     {
         return std::nullopt;
     }
@@ -177,19 +160,18 @@ std::optional<TileSoup> TileSpill::get(std::size_t tile) const
 bool TileSpill::put_grid(std::size_t tile, const TriangleGrid& grid)
 {
     std::lock_guard lock(mutex_);
-    if (fd_ < 0 || tile >= records_.size() || !records_[tile].present || records_[tile].has_grid)
+    if (tile >= records_.size() || !records_[tile].present || records_[tile].has_grid)
     {
         return false;
     }
-    std::uint64_t at = end_;
-    if (!leaves_room(fd_, bytes_of(grid.offsets_) + bytes_of(grid.items_)) ||
-        !write_all(fd_, grid.offsets_.data(), bytes_of(grid.offsets_), at) ||
-        !write_all(fd_, grid.items_.data(), bytes_of(grid.items_), at + bytes_of(grid.offsets_)))
+    const auto at = append({{grid.offsets_.data(), bytes_of(grid.offsets_)},
+                            {grid.items_.data(), bytes_of(grid.items_)}});
+    if (!at)
     {
         return false;
     }
     Record& record = records_[tile];
-    record.grid_offset = at;
+    record.grid_offset = *at;
     record.grid_offsets = grid.offsets_.size();
     record.grid_items = grid.items_.size();
     record.grid_x0 = grid.x0_;
@@ -198,32 +180,26 @@ bool TileSpill::put_grid(std::size_t tile, const TriangleGrid& grid)
     record.grid_nx = grid.nx_;
     record.grid_ny = grid.ny_;
     record.has_grid = true;
-    end_ = at + bytes_of(grid.offsets_) + bytes_of(grid.items_);
     return true;
 }
 
 std::optional<TriangleGrid> TileSpill::get_grid(std::size_t tile) const
 {
-    Record record;
+    const auto record = record_with(tile, &Record::has_grid);
+    if (!record)
     {
-        std::lock_guard lock(mutex_);
-        if (fd_ < 0 || tile >= records_.size() || !records_[tile].has_grid)
-        {
-            return std::nullopt;
-        }
-        record = records_[tile];
+        return std::nullopt;
     }
     TriangleGrid grid;
-    grid.x0_ = record.grid_x0;
-    grid.y0_ = record.grid_y0;
-    grid.cell_ = record.grid_cell;
-    grid.nx_ = record.grid_nx;
-    grid.ny_ = record.grid_ny;
-    grid.offsets_.resize(record.grid_offsets);
-    grid.items_.resize(record.grid_items);
-    if (!read_all(fd_, grid.offsets_.data(), bytes_of(grid.offsets_), record.grid_offset) ||
-        !read_all(fd_, grid.items_.data(), bytes_of(grid.items_),
-                  record.grid_offset + bytes_of(grid.offsets_)))
+    grid.x0_ = record->grid_x0;
+    grid.y0_ = record->grid_y0;
+    grid.cell_ = record->grid_cell;
+    grid.nx_ = record->grid_nx;
+    grid.ny_ = record->grid_ny;
+    grid.offsets_.resize(record->grid_offsets);
+    grid.items_.resize(record->grid_items);
+    if (!read_parts(record->grid_offset, {{grid.offsets_.data(), bytes_of(grid.offsets_)},
+                                          {grid.items_.data(), bytes_of(grid.items_)}}))
     {
         return std::nullopt;
     }
@@ -256,6 +232,30 @@ std::optional<std::uint64_t> TileSpill::append(
     return start;
 }
 
+std::optional<TileSpill::Record> TileSpill::record_with(std::size_t tile, bool Record::*flag) const
+{
+    std::lock_guard lock(mutex_);
+    if (fd_ < 0 || tile >= records_.size() || !(records_[tile].*flag))
+    {
+        return std::nullopt;
+    }
+    return records_[tile];
+}
+
+bool TileSpill::read_parts(std::uint64_t offset,
+                           std::initializer_list<std::pair<void*, std::size_t>> parts) const
+{
+    for (const auto& [data, size] : parts)
+    {
+        if (!read_all(fd_, data, size, offset))
+        {
+            return false;
+        }
+        offset += size;
+    }
+    return true;
+}
+
 bool TileSpill::put_border(std::size_t tile, const TileBorder& border)
 {
     std::lock_guard lock(mutex_);
@@ -278,21 +278,16 @@ bool TileSpill::put_border(std::size_t tile, const TileBorder& border)
 
 std::optional<TileBorder> TileSpill::get_border(std::size_t tile) const
 {
-    Record record;
+    const auto record = record_with(tile, &Record::has_border);
+    if (!record)
     {
-        std::lock_guard lock(mutex_);
-        if (fd_ < 0 || tile >= records_.size() || !records_[tile].has_border)
-        {
-            return std::nullopt;
-        }
-        record = records_[tile];
+        return std::nullopt;
     }
     TileBorder border;
-    border.vertices.resize(record.border_vertices);
-    border.positions.resize(record.border_vertices);
-    if (!read_all(fd_, border.vertices.data(), bytes_of(border.vertices), record.border_offset) ||
-        !read_all(fd_, border.positions.data(), bytes_of(border.positions),
-                  record.border_offset + bytes_of(border.vertices)))
+    border.vertices.resize(record->border_vertices);
+    border.positions.resize(record->border_vertices);
+    if (!read_parts(record->border_offset, {{border.vertices.data(), bytes_of(border.vertices)},
+                                            {border.positions.data(), bytes_of(border.positions)}}))
     {
         return std::nullopt;
     }
@@ -320,17 +315,13 @@ bool TileSpill::put_seam(std::size_t tile, const std::vector<SeamVertex>& seam)
 
 std::optional<std::vector<SeamVertex>> TileSpill::get_seam(std::size_t tile) const
 {
-    Record record;
+    const auto record = record_with(tile, &Record::has_seam);
+    if (!record)
     {
-        std::lock_guard lock(mutex_);
-        if (fd_ < 0 || tile >= records_.size() || !records_[tile].has_seam)
-        {
-            return std::nullopt;
-        }
-        record = records_[tile];
+        return std::nullopt;
     }
-    std::vector<SeamVertex> seam(record.seam_vertices);
-    if (!read_all(fd_, seam.data(), bytes_of(seam), record.seam_offset))
+    std::vector<SeamVertex> seam(record->seam_vertices);
+    if (!read_parts(record->seam_offset, {{seam.data(), bytes_of(seam)}}))
     {
         return std::nullopt;
     }

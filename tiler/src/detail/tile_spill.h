@@ -83,9 +83,16 @@ private:
         std::uint64_t seam_vertices = 0;
     };
 
-    //! Appends \p sizes[k] bytes from \p parts[k] at the end of the file; the offset, or empty.
+    //! Appends each part (data, bytes) in turn at the end of the file; the offset, or empty.
+    //! The caller holds mutex_.
     [[nodiscard]] std::optional<std::uint64_t> append(
         std::initializer_list<std::pair<const void*, std::size_t>> parts);
+    //! A copy of \p tile's record when its \p flag is set (and the file usable), taken under
+    //! mutex_ so that the reads after it need no lock.
+    [[nodiscard]] std::optional<Record> record_with(std::size_t tile, bool Record::*flag) const;
+    //! Reads each part (data, bytes) in turn from \p offset on.
+    [[nodiscard]] bool read_parts(std::uint64_t offset,
+                                  std::initializer_list<std::pair<void*, std::size_t>> parts) const;
 
     int fd_ = -1;
     std::uint64_t end_ = 0;
