@@ -59,6 +59,17 @@ std::vector<TestBuilding> three_buildings()
             {"b3", "T1", synth::Shape::l_shape}};
 }
 
+// A finished run of three buildings, whose outputs a test then reads, breaks or writes again.
+class CityOutputsOfARun : public ::testing::Test
+{
+protected:
+    void SetUp() override { ASSERT_TRUE(run_city(config, city, quiet()).ok()); }
+
+    TempDir dir;
+    const TestCity city{dir.path(), three_buildings()};
+    const config::RunConfig config = city_config(dir / "out");
+};
+
 TEST(CityOutputs, WrittenAgainFromTheManifestAloneGiveTheSameBytes)
 {
     TempDir dir;
@@ -167,12 +178,8 @@ json view_data(const std::filesystem::path& out, const json& manifest, const std
 
 // The view's "before" is the building's input (its face count is the manifest's, far above LOD
 // 0's), in the same frame as the LODs: the LODs lie within the input's box, up to their error.
-TEST(CityOutputs, ReportViewShowsTheInputOfEachBuildingBesideItsLods)
+TEST_F(CityOutputsOfARun, ReportViewShowsTheInputOfEachBuildingBesideItsLods)
 {
-    TempDir dir;
-    const TestCity city(dir.path(), three_buildings());
-    const config::RunConfig config = city_config(dir / "out");
-    ASSERT_TRUE(run_city(config, city, quiet()).ok());
     const json manifest = json::parse(testing::read_text(dir / "out/manifest.json"));
     ASSERT_EQ(manifest["buildings"].size(), 3U);
     for (const auto& building : manifest["buildings"])
@@ -224,12 +231,8 @@ TEST(CityOutputs, ReportViewShowsTheInputOfEachBuildingBesideItsLods)
 }
 
 // Above the face cap the input file keeps its counts only and the view says why it draws none.
-TEST(CityOutputs, InputAboveTheFaceCapKeepsItsCountsAndTheViewSaysWhy)
+TEST_F(CityOutputsOfARun, InputAboveTheFaceCapKeepsItsCountsAndTheViewSaysWhy)
 {
-    TempDir dir;
-    const TestCity city(dir.path(), three_buildings());
-    const config::RunConfig config = city_config(dir / "out");
-    ASSERT_TRUE(run_city(config, city, quiet()).ok());
     const std::string manifest = testing::read_text(dir / "out/manifest.json");
     const json document = json::parse(manifest);
     const json& building = document["buildings"][0];
@@ -269,12 +272,8 @@ TEST(CityOutputs, InputAboveTheFaceCapKeepsItsCountsAndTheViewSaysWhy)
 
 // A manifest from before the input was kept (merged from older shards): the view says so, with
 // the manifest's counts, rather than failing or showing LOD 0 as the input.
-TEST(CityOutputs, AManifestWithoutInputViewsGetsAViewThatSaysSo)
+TEST_F(CityOutputsOfARun, AManifestWithoutInputViewsGetsAViewThatSaysSo)
 {
-    TempDir dir;
-    const TestCity city(dir.path(), three_buildings());
-    const config::RunConfig config = city_config(dir / "out");
-    ASSERT_TRUE(run_city(config, city, quiet()).ok());
     json manifest = json::parse(testing::read_text(dir / "out/manifest.json"));
     for (auto& building : manifest["buildings"])
     {
@@ -294,12 +293,8 @@ TEST(CityOutputs, AManifestWithoutInputViewsGetsAViewThatSaysSo)
     }
 }
 
-TEST(CityOutputs, ABrokenInputViewIsANamedErrorAndNoReport)
+TEST_F(CityOutputsOfARun, ABrokenInputViewIsANamedErrorAndNoReport)
 {
-    TempDir dir;
-    const TestCity city(dir.path(), three_buildings());
-    const config::RunConfig config = city_config(dir / "out");
-    ASSERT_TRUE(run_city(config, city, quiet()).ok());
     const std::string manifest = testing::read_text(dir / "out/manifest.json");
     const std::string file = json::parse(manifest)["buildings"][1]["input_view"].get<std::string>();
     const std::string text = testing::read_text(dir / "out" / file);
@@ -316,12 +311,8 @@ TEST(CityOutputs, ABrokenInputViewIsANamedErrorAndNoReport)
     EXPECT_FALSE(std::filesystem::exists(dir / "out/report.html"));
 }
 
-TEST(CityOutputs, OfTwoBrokenInputViewsTheFirstInManifestOrderIsReported)
+TEST_F(CityOutputsOfARun, OfTwoBrokenInputViewsTheFirstInManifestOrderIsReported)
 {
-    TempDir dir;
-    const TestCity city(dir.path(), three_buildings());
-    const config::RunConfig config = city_config(dir / "out");
-    ASSERT_TRUE(run_city(config, city, quiet()).ok());
     const std::string manifest = testing::read_text(dir / "out/manifest.json");
     const json buildings = json::parse(manifest)["buildings"];
     ASSERT_EQ(buildings.size(), 3U);
