@@ -137,9 +137,10 @@ HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p, HalfedgeHandl
 bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
 {
     // h = (a -> b) in face f = (a, b, c), its opposite in g = (b, a, d); the flip makes (a, d, c)
-    // and (b, c, d). Only inside one planar region, where it leaves the surface where it is, and
-    // only when the pair is not locally Delaunay (the angles at c and d sum to more than pi), so
-    // that flips cannot undo each other.
+    // and (b, c, d). Only inside one planar region, whose faces lie on its plane up to the
+    // filtered noise, so the surface moves by no more than that, and only when the pair is not
+    // locally Delaunay (the angles at c and d sum to more than pi), so that flips cannot undo
+    // each other.
     const EdgeHandle e = mesh_.edge_handle(h);
     if (!use_structure_ || blocking_flips_ >= mesh_.n_edges() || mesh_.is_boundary(e) ||
         !mesh_.is_flip_ok(e))
