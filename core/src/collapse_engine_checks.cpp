@@ -142,7 +142,7 @@ bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
     // locally Delaunay (the angles at c and d sum to more than pi), so that flips cannot undo
     // each other.
     const EdgeHandle e = mesh_.edge_handle(h);
-    if (!use_structure_ || blocking_flips_ >= mesh_.n_edges() || mesh_.is_boundary(e) ||
+    if (!use_structure_ || report_.blocking_flips >= mesh_.n_edges() || mesh_.is_boundary(e) ||
         !mesh_.is_flip_ok(e))
     {
         return false;
@@ -177,7 +177,7 @@ bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
                                      mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)),
                                      mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o))};
     mesh_.flip(e);
-    ++blocking_flips_;
+    ++report_.blocking_flips;
     // Every edge of the two faces changed a neighbour: evaluated again, refused ones included.
     for (const VertexHandle v : corners)
     {

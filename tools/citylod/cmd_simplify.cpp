@@ -272,6 +272,7 @@ int run_simplify(SimplifyOptions& options)
             {"target_vertices", report.collapse.target_vertices},
             {"collapses", report.collapse.collapses},
             {"relaxed_collapses", report.collapse.relaxed_collapses},
+            {"blocking_flips", report.collapse.blocking_flips},
             {"rejected",
              {{"locked", r.locked},
               {"topology", r.topology},

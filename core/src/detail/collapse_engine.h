@@ -233,7 +233,6 @@ private:
     std::size_t target_vertices_ = 0;
     std::size_t target_faces_ = 0;
     double max_error_m_ = 0.0;
-    std::size_t blocking_flips_ = 0;
     CollapseReport report_;
 };
 

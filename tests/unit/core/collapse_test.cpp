@@ -353,6 +353,7 @@ TEST(SimplifyBlock, AtTwentyPercentNoiseTheDefaultTargetKeepsEveryPlane)
         Mesh mesh = b.noisy;
         const auto report = simplify(mesh);
         ASSERT_TRUE(report.ok()) << report.status.detail;
+        EXPECT_GT(report->collapse.blocking_flips, 0U) << "seed " << seed;
         EXPECT_EQ(testing::validity_problem(mesh), "");
         EXPECT_LE(mesh.n_vertices(), 2 * report->planes) << "seed " << seed;
         EXPECT_EQ(truth_planes_present(b, mesh), b.planes.size()) << "seed " << seed;

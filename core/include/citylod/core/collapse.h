@@ -108,6 +108,9 @@ struct CollapseReport
     std::size_t degenerate_faces_repaired = 0;
     //! Collapses made without the region constraints, after they alone blocked an explicit target.
     std::size_t relaxed_collapses = 0;
+    //! Edges flipped inside a planar region to unblock a collapse refused because a face would
+    //! degenerate (docs/collapse.md, Validity checks).
+    std::size_t blocking_flips = 0;
     //! Edges collapsed or flipped after the main loop to remove faces turned over against their
     //! region's plane (or, ungrouped, against their normal before the collapse);
     //! docs/reliability.md.
