@@ -2,6 +2,7 @@
 // Geometric checks shared by the tests: distances to a reference surface and mesh validity.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -40,21 +41,27 @@ inline double point_triangle_distance(const Vec3d& p, const Vec3d& a, const Vec3
     return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
 }
 
+// The corners of every face, in face order.
+inline std::vector<std::array<Vec3d, 3>> triangles_of(const Mesh& mesh)
+{
+    std::vector<std::array<Vec3d, 3>> triangles;
+    triangles.reserve(mesh.n_faces());
+    for (auto f : mesh.faces())
+    {
+        auto fv = mesh.cfv_iter(f);
+        const Vec3d a = mesh.point(*fv);
+        const Vec3d b = mesh.point(*++fv);
+        const Vec3d c = mesh.point(*++fv);
+        triangles.push_back({a, b, c});
+    }
+    return triangles;
+}
+
 // Brute-force distance to a mesh: fine for test meshes of a few thousand faces.
 class SurfaceDistance
 {
 public:
-    explicit SurfaceDistance(const Mesh& reference)
-    {
-        for (auto f : reference.faces())
-        {
-            auto fv = reference.cfv_iter(f);
-            const Vec3d a = reference.point(*fv);
-            const Vec3d b = reference.point(*++fv);
-            const Vec3d c = reference.point(*++fv);
-            triangles_.push_back({a, b, c});
-        }
-    }
+    explicit SurfaceDistance(const Mesh& reference) : triangles_(triangles_of(reference)) {}
 
     [[nodiscard]] double operator()(const Vec3d& p) const
     {

@@ -518,7 +518,10 @@ Status CityImpl::cache_derived(std::vector<std::shared_ptr<TileSoup>>& kept)
             derived.data->soup = std::move(*kept[t]);
             kept[t].reset();
             derived.status = apply_weld(t, *derived.data);
-            derive(*derived.data);
+            if (derived.status)
+            {
+                derive(*derived.data);
+            }
         }
         return derived;
     };

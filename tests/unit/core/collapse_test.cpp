@@ -312,7 +312,12 @@ std::size_t truth_planes_present(const synth::SyntheticBuilding& b, const Mesh& 
         truth.push_back({plane.plane, plane.area_m2});
     }
     const auto fidelity = measure_plane_fidelity(truth, mesh);
-    return fidelity.ok() ? fidelity->planes_present : 0U;
+    if (!fidelity.ok())
+    {
+        ADD_FAILURE() << fidelity.status.detail;
+        return 0;
+    }
+    return fidelity->planes_present;
 }
 
 // The truth of the block (four touching houses on a ground sheet with an open border) needs

@@ -45,19 +45,7 @@ private:
     std::uint64_t state_;
 };
 
-std::vector<std::array<Vec3d, 3>> triangles_of(const Mesh& mesh)
-{
-    std::vector<std::array<Vec3d, 3>> triangles;
-    for (auto f : mesh.faces())
-    {
-        auto fv = mesh.cfv_iter(f);
-        const Vec3d a = mesh.point(*fv);
-        const Vec3d b = mesh.point(*++fv);
-        const Vec3d c = mesh.point(*++fv);
-        triangles.push_back({a, b, c});
-    }
-    return triangles;
-}
+using testing::triangles_of;
 
 void translate(Mesh& mesh, const Vec3d& offset)
 {

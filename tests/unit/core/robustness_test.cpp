@@ -143,17 +143,7 @@ std::size_t flipped_against_regions(const Mesh& mesh, const Mesh& reference)
 // plus \p slack) agrees with to within 90 degrees. Both meshes must share their origin.
 std::size_t flipped_against_nearest(const Mesh& mesh, const Mesh& reference, double slack)
 {
-    std::vector<std::array<Vec3d, 3>> triangles;
-    std::vector<Vec3d> normals;
-    for (auto f : reference.faces())
-    {
-        auto fv = reference.cfv_iter(f);
-        const Vec3d a = reference.point(*fv);
-        const Vec3d b = reference.point(*++fv);
-        const Vec3d c = reference.point(*++fv);
-        triangles.push_back({a, b, c});
-        normals.push_back(geometric_normal(reference, f));
-    }
+    const auto triangles = testing::triangles_of(reference);
     const detail::TriangleBvh bvh(triangles);
     std::size_t flipped = 0;
     for (auto f : mesh.faces())
@@ -164,7 +154,9 @@ std::size_t flipped_against_nearest(const Mesh& mesh, const Mesh& reference, dou
         double best = -1.0;
         for (std::uint32_t t : bvh.within(centroid, closest + slack))
         {
-            best = std::max(best, OpenMesh::dot(normal, normals[t]));
+            // Only the sign counts, so the reference face's normal needs no normalising.
+            const auto& [a, b, c] = triangles[t];
+            best = std::max(best, OpenMesh::dot(normal, OpenMesh::cross(b - a, c - a)));
         }
         flipped += best < 0.0 ? 1U : 0U;
     }
