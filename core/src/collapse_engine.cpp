@@ -9,6 +9,14 @@
 
 namespace citylod::detail
 {
+namespace
+{
+
+// Each pass that collapses something changed the mesh; in the stuck states seen (the tower's
+// contour lines, corner clusters) two or three passes do.
+constexpr int kMaxUnstickPasses = 20;
+
+}  // namespace
 
 CollapseEngine::CollapseEngine(Mesh& mesh, const Structure& structure, const CollapseParams& params,
                                std::span<const std::uint8_t> locked_vertices,
@@ -401,22 +409,38 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
             collapses_before = report_.collapses;
         }
     };
+    // Rounds that run dry before the target are often blocked by the mesh, not by the metric:
+    // caps along contour lines and folds that no collapse may turn further. Each pass flips the
+    // caps, judges folds against their region's plane and runs the rounds again, while it
+    // collapses (a pass that collapses nothing changed nothing but caps).
+    const auto unstick = [&]
+    {
+        for (int pass = 0; pass < kMaxUnstickPasses && !done(); ++pass)
+        {
+            report_.cap_flips += flip_caps();
+            const std::size_t before = report_.collapses;
+            folds_against_region_ = use_structure_;
+            mark_all_stale();
+            rounds();
+            folds_against_region_ = false;
+            report_.unstuck_collapses += report_.collapses - before;
+            if (report_.collapses == before)
+            {
+                break;
+            }
+        }
+    };
     rounds();
+    unstick();
     // An explicit target is a promise ("at most N vertices whenever validity allows"): when only
     // the region constraints stand in the way, go on without them. The quadrics still prefer the
     // planes.
     if (!done() && use_structure_ && (target_vertices_ > 0 || target_faces_ > 0))
     {
         relax_regions_ = true;
-        deferred_.clear();
-        for (auto e : mesh_.edges())
-        {
-            if (!mesh_.status(e).deleted())
-            {
-                mark_stale(e);
-            }
-        }
+        mark_all_stale();
         rounds();
+        unstick();
     }
     // Targets the collapse could not reach still get their LOD: the coarsest mesh it could make.
     while (next_snapshot < snapshots.size())

@@ -56,7 +56,16 @@ CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec
                 }
                 const V3 n_before = cross(a - m, b - m);
                 const double area_before = sqrnorm(n_before);
-                if (area_before > 0.0)
+                const int region = folds_against_region_ ? face_region(f) : -1;
+                if (region >= 0 && leans_off(region, n_before, area_before))
+                {
+                    refused = leans_off(region, n_after, area_after);
+                    if (refused)
+                    {
+                        return;
+                    }
+                }
+                else if (area_before > 0.0)
                 {
                     const double d = dot(n_before, n_after);
                     const double bound = cos2 * area_before * area_after;

@@ -273,6 +273,8 @@ int run_simplify(SimplifyOptions& options)
             {"collapses", report.collapse.collapses},
             {"relaxed_collapses", report.collapse.relaxed_collapses},
             {"blocking_flips", report.collapse.blocking_flips},
+            {"cap_flips", report.collapse.cap_flips},
+            {"unstuck_collapses", report.collapse.unstuck_collapses},
             {"rejected",
              {{"locked", r.locked},
               {"topology", r.topology},

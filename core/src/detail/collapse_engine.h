@@ -170,6 +170,13 @@ private:
     // its neighbours' collapses left nearly straight) is unblocked by flipping that far edge, when
     // both its faces are of one region and not locally Delaunay. Returns whether it flipped.
     [[nodiscard]] bool flip_blocking_edge(HalfedgeHandle h);
+    // When the rounds run dry before the target: flips the long edge of every cap (a face with a
+    // corner over 150 degrees) whose flip keeps the orientation and improves both faces; caps
+    // along contour lines and corner clusters block every collapse around them. Returns the
+    // number of flips.
+    std::size_t flip_caps();
+    // Queues every live edge for evaluation, refused ones included.
+    void mark_all_stale();
     enum class Validity
     {
         ok,
@@ -195,6 +202,10 @@ private:
     const CollapseParams& params_;
     bool use_structure_;
     bool relax_regions_ = false;
+    // While the loop is stuck: a face that already leans off its region's plane (a fold) is
+    // judged by whether it still does after the collapse, not by how far it turns; otherwise
+    // every collapse that would unfold it counts as a flip.
+    bool folds_against_region_ = false;
     const Progress* progress_ = nullptr;
     bool cancelled_ = false;
     std::size_t last_reported_ = 0;

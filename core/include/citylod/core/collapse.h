@@ -111,6 +111,10 @@ struct CollapseReport
     //! Edges flipped inside a planar region to unblock a collapse refused because a face would
     //! degenerate (docs/collapse.md, Validity checks).
     std::size_t blocking_flips = 0;
+    //! Long edges of caps flipped after the loop ran dry before the target, and the collapses
+    //! that followed (docs/collapse.md, "When the loop gets stuck").
+    std::size_t cap_flips = 0;
+    std::size_t unstuck_collapses = 0;
     //! Edges collapsed or flipped after the main loop to remove faces turned over against their
     //! region's plane (or, ungrouped, against their normal before the collapse);
     //! docs/reliability.md.

@@ -1,0 +1,100 @@
+// What the collapse does when its rounds run dry before the target: the mesh, not the metric,
+// stands in the way (docs/collapse.md, "When the loop gets stuck").
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "detail/collapse_engine.h"
+
+namespace citylod::detail
+{
+namespace
+{
+
+// A corner this wide lies almost on the opposite edge: the face is a cap, and flipping that edge
+// splits the neighbouring face at the corner instead, moving the surface by the cap's height.
+constexpr double kCapAngleRad = 150.0 * std::numbers::pi / 180.0;
+
+double corner_angle(const V3& at, const V3& u, const V3& v)
+{
+    return std::atan2(std::sqrt(sqrnorm(cross(u - at, v - at))), dot(u - at, v - at));
+}
+
+}  // namespace
+
+std::size_t CollapseEngine::flip_caps()
+{
+    std::size_t flips = 0;
+    for (auto f : mesh_.faces())
+    {
+        // The halfedge opposite the widest corner.
+        HalfedgeHandle h = mesh_.halfedge_handle(f);
+        HalfedgeHandle opposite_widest;
+        double widest = 0.0;
+        for (int k = 0; k < 3; ++k, h = mesh_.next_halfedge_handle(h))
+        {
+            const double angle = corner_angle(
+                load(point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)))),
+                load(point(mesh_.from_vertex_handle(h))), load(point(mesh_.to_vertex_handle(h))));
+            if (angle > widest)
+            {
+                widest = angle;
+                opposite_widest = h;
+            }
+        }
+        const EdgeHandle e = mesh_.edge_handle(opposite_widest);
+        if (widest < kCapAngleRad || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e) ||
+            !flip_keeps_orientation(opposite_widest))
+        {
+            continue;
+        }
+        // h = (a -> b) in the cap (a, b, c), its opposite in g = (b, a, d): the flip makes
+        // (c, a, d) and (d, b, c). Only when both come out better than the worse of the pair, so
+        // that no flip undoes another.
+        const HalfedgeHandle o = mesh_.opposite_halfedge_handle(opposite_widest);
+        const FaceHandle g = mesh_.face_handle(o);
+        const VertexHandle corners[4] = {
+            mesh_.from_vertex_handle(opposite_widest), mesh_.to_vertex_handle(opposite_widest),
+            mesh_.to_vertex_handle(mesh_.next_halfedge_handle(opposite_widest)),
+            mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o))};
+        const V3 a = load(point(corners[0]));
+        const V3 b = load(point(corners[1]));
+        const V3 c = load(point(corners[2]));
+        const V3 d = load(point(corners[3]));
+        if (std::min(triangle_quality(c, a, d), triangle_quality(d, b, c)) <=
+            std::min(triangle_quality(a, b, c), triangle_quality(b, a, d)))
+        {
+            continue;
+        }
+        // Both new faces lie in g's plane up to the cap's height: they take its region and its
+        // normal before the collapse.
+        const auto fi = static_cast<std::size_t>(f.idx());
+        const auto gi = static_cast<std::size_t>(g.idx());
+        reference_normal_[fi] = reference_normal_[gi];
+        face_region_[fi] = face_region_[gi];
+        mesh_.property(region_of_, f) = mesh_.property(region_of_, g);
+        mesh_.flip(e);
+        ++flips;
+        for (const VertexHandle v : corners)
+        {
+            for_each_outgoing(mesh_, v,
+                              [&](HalfedgeHandle k) { mark_stale(mesh_.edge_handle(k)); });
+        }
+    }
+    return flips;
+}
+
+void CollapseEngine::mark_all_stale()
+{
+    deferred_.clear();
+    for (auto e : mesh_.edges())
+    {
+        if (!mesh_.status(e).deleted())
+        {
+            mark_stale(e);
+        }
+    }
+}
+
+}  // namespace citylod::detail
