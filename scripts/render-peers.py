@@ -34,12 +34,19 @@ def planes_kept(record):
     return 100.0 * planes["share"]
 
 
+def over_budget(record):
+    """A result with more vertices than its budget is not compared at that budget."""
+    target = record.get("target_vertices")
+    return bool(target) and record.get("vertices", 0) > target
+
+
 def summary_table(records, budget):
     rows = [r for r in records if r["series"] == "synthetic" and r["budget"] == budget and r["ok"]]
     cases = OrderedDict()
     for r in rows:
         cases.setdefault((r["case"], r["noise"]), {})[r["method"]] = r
-    lines = [f"Mean error vs the clean truth (% of the bbox diagonal) and true planes kept, at {budget}:", "",
+    lines = [f"Mean error vs the clean truth (% of the bbox diagonal) and true planes kept, at {budget} "
+             "([N v]: the method ended above the budget, at N vertices):", "",
              "| case | noise | " + " | ".join(METHODS) + " | citylod / best peer |",
              "|---|---:|" + "---:|" * len(METHODS) + "---:|"]
     verdicts = []
@@ -51,14 +58,16 @@ def summary_table(records, budget):
                 cells.append("-")
                 continue
             kept = planes_kept(r)
-            cells.append(fmt(pct(r, "error_truth")) + ("" if kept is None else f" ({kept:.0f}%)"))
+            cells.append(fmt(pct(r, "error_truth")) + ("" if kept is None else f" ({kept:.0f}%)")
+                         + (f" [{r['vertices']} v]" if over_budget(r) else ""))
         ours = pct(by_method.get("citylod", {}), "error_truth")
         peers = [pct(by_method[m], "error_truth") for m in PEERS if m in by_method]
         peers = [p for p in peers if p is not None]
         # Where a peer is exact (noise-free input, error ~ 0) a ratio means nothing.
         ratio = ours / min(peers) if ours is not None and peers and min(peers) > 1e-4 else None
         if ratio is not None:
-            verdicts.append((case, noise, ratio, planes_kept(by_method.get("citylod", {}))))
+            verdicts.append((case, noise, ratio, planes_kept(by_method.get("citylod", {})),
+                             over_budget(by_method.get("citylod", {}))))
         lines.append(f"| {case} | {100 * noise:.0f}% | " + " | ".join(cells) + f" | {fmt(ratio, 2)} |")
     return lines, verdicts
 
@@ -155,7 +164,8 @@ def main():
         if budget == "2x planes":
             all_verdicts = verdicts
     if all_verdicts:
-        met = [v for v in all_verdicts if v[1] <= 0.3 + 1e-9 and v[2] <= 0.5 and (v[3] is None or v[3] >= 95)]
+        met = [v for v in all_verdicts
+               if v[1] <= 0.3 + 1e-9 and v[2] <= 0.5 and (v[3] is None or v[3] >= 95) and not v[4]]
         considered = [v for v in all_verdicts if v[1] <= 0.3 + 1e-9]
         summary += [f"The bar (2x planes, noise up to 30%: citylod's mean error vs truth at most half the best "
                     f"peer's and at least 95% of the planes kept) holds on {len(met)} of {len(considered)} cases.",
@@ -163,7 +173,8 @@ def main():
         failed = [v for v in considered if v not in met]
         if failed:
             summary.append("Cases where it does not hold: " + ", ".join(
-                f"{c} {100 * n:.0f}% (ratio {r:.2f}, planes {fmt(k, 0)}%)" for c, n, r, k in failed) + ".")
+                f"{c} {100 * n:.0f}% (ratio {r:.2f}, planes {fmt(k, 0)}%{', over the budget' if over else ''})"
+                for c, n, r, k, over in failed) + ".")
             summary.append("")
     torus = [r for r in records if r["series"] == "torus" and r["ok"] and r["budget"] == "50 vertices"]
     if torus:
