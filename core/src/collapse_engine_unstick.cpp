@@ -76,8 +76,10 @@ std::size_t CollapseEngine::flip_caps()
         mesh_.property(region_of_, f) = mesh_.property(region_of_, g);
         mesh_.flip(e);
         ++flips;
+        // A corner may now touch g's region where it touched only the cap's, or the other way.
         for (const VertexHandle v : corners)
         {
+            vertex_region_[static_cast<std::size_t>(v.idx())] = region_summary(v);
             for_each_outgoing(mesh_, v,
                               [&](HalfedgeHandle k) { mark_stale(mesh_.edge_handle(k)); });
         }
