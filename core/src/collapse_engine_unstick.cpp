@@ -15,6 +15,10 @@ namespace
 // A corner this wide lies almost on the opposite edge: the face is a cap, and flipping that edge
 // splits the neighbouring face at the corner instead, moving the surface by the cap's height.
 constexpr double kCapAngleRad = 150.0 * std::numbers::pi / 180.0;
+// ... by at most this many mean input edges, the scale of the noise the filter leaves. Unbounded,
+// a 150-degree cap over a 10 m edge moved the surface by 1.3 m: building.off at 1% of its
+// vertices lost 36% of its accuracy against the input for 3 vertices fewer.
+constexpr double kCapMaxHeightRatio = 0.5;
 
 double corner_angle(const V3& at, const V3& u, const V3& v)
 {
@@ -62,8 +66,10 @@ std::size_t CollapseEngine::flip_caps()
         const V3 b = load(point(corners[1]));
         const V3 c = load(point(corners[2]));
         const V3 d = load(point(corners[3]));
-        if (std::min(triangle_quality(c, a, d), triangle_quality(d, b, c)) <=
-            std::min(triangle_quality(a, b, c), triangle_quality(b, a, d)))
+        const double height = std::sqrt(sqrnorm(cross(a - c, b - c)) / sqrnorm(b - a));
+        if (height > kCapMaxHeightRatio * mean_edge_m_ ||
+            std::min(triangle_quality(c, a, d), triangle_quality(d, b, c)) <=
+                std::min(triangle_quality(a, b, c), triangle_quality(b, a, d)))
         {
             continue;
         }
