@@ -10,6 +10,7 @@ set(citylod_slow_tests
     Shapes/SimplifyShapes.OutputIsValidAndCloseToTheTruth/block
     SimplifyBlock.TwiceThePlanesKeepsEveryPlaneAndTheGroundCorners
     SimplifyBlock.AtTwentyPercentNoiseTheDefaultTargetKeepsEveryPlane
+    SimplifyTower.AnExplicitTargetIsReachedWithBothPlanesUnderNoise
     Files/RealCityJson.DensifiedBuildingsLieOnTheirTruthPlanes/zurich
     FilterGable.WithoutBetaTheRidgeIsRounded
     CityFootprints.PerTileJobsCoverEveryBuildingOnce)

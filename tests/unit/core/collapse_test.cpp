@@ -369,28 +369,36 @@ TEST(SimplifyBlock, AtTwentyPercentNoiseTheDefaultTargetKeepsEveryPlane)
 
 // A round tower is segmented into a dozen wall facets. Down to the bench's budget of 8 vertices
 // (2 x its 2 true planes, floor 4) the loop used to run dry with vertices stuck on the facets'
-// contour lines (caps along a line, corner clusters of folded faces): it ended at 50 vertices at
+// contour lines (caps along a line, corner clusters of folded faces): it ended at 51 vertices at
 // 10% noise, and elsewhere spent the budget on them, 6.6-13.7% of the diagonal off and both planes
 // lost (docs/collapse.md, "When the loop gets stuck").
+void expect_tower_reaches_eight_vertices(double noise)
+{
+    const auto b = synth::make_building(
+        {.shape = Shape::tower, .edge_length_m = 0.4, .noise_ratio = noise, .seed = 1});
+    Mesh mesh = b.noisy;
+    SimplifyParams params;
+    params.collapse.target_vertices = 8;
+    const auto report = simplify(mesh, params);
+    ASSERT_TRUE(report.ok()) << report.status.detail;
+    EXPECT_GT(report->collapse.unstuck_collapses, 0U) << "noise " << noise;
+    EXPECT_EQ(testing::validity_problem(mesh), "");
+    EXPECT_EQ(mesh.n_vertices(), 8U) << "noise " << noise;
+    EXPECT_EQ(truth_planes_present(b, mesh), b.planes.size()) << "noise " << noise;
+    const auto error = measure_surface_error(b.clean, mesh);
+    ASSERT_TRUE(error.ok()) << error.status.detail;
+    EXPECT_LT(error->mean_symmetric, 0.025 * error->bbox_diagonal) << "noise " << noise;
+}
+
 TEST(SimplifyTower, AnExplicitTargetIsReachedWithBothPlanes)
 {
-    for (const double noise : {0.0, 0.1, 0.2})
-    {
-        const auto b = synth::make_building(
-            {.shape = Shape::tower, .edge_length_m = 0.4, .noise_ratio = noise, .seed = 1});
-        Mesh mesh = b.noisy;
-        SimplifyParams params;
-        params.collapse.target_vertices = 8;
-        const auto report = simplify(mesh, params);
-        ASSERT_TRUE(report.ok()) << report.status.detail;
-        EXPECT_GT(report->collapse.unstuck_collapses, 0U) << "noise " << noise;
-        EXPECT_EQ(testing::validity_problem(mesh), "");
-        EXPECT_EQ(mesh.n_vertices(), 8U) << "noise " << noise;
-        EXPECT_EQ(truth_planes_present(b, mesh), b.planes.size()) << "noise " << noise;
-        const auto error = measure_surface_error(b.clean, mesh);
-        ASSERT_TRUE(error.ok()) << error.status.detail;
-        EXPECT_LT(error->mean_symmetric, 0.025 * error->bbox_diagonal) << "noise " << noise;
-    }
+    expect_tower_reaches_eight_vertices(0.0);
+}
+
+TEST(SimplifyTower, AnExplicitTargetIsReachedWithBothPlanesUnderNoise)
+{
+    expect_tower_reaches_eight_vertices(0.1);
+    expect_tower_reaches_eight_vertices(0.2);
 }
 
 TEST_P(SimplifyShapes, OutputIsValidAndCloseToTheTruth)
