@@ -412,10 +412,12 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
     // Rounds that run dry before the target are often blocked by the mesh, not by the metric:
     // caps along contour lines and folds that no collapse may turn further. Each pass flips the
     // caps, judges folds against their region's plane and runs the rounds again, while it
-    // collapses (a pass that collapses nothing changed nothing but caps).
+    // collapses (a pass that collapses nothing changed nothing but caps). A run with only an
+    // error bound is not stuck when it stops: the bound stopped it.
+    const bool count_target = target_vertices_ > 0 || target_faces_ > 0;
     const auto unstick = [&]
     {
-        for (int pass = 0; pass < kMaxUnstickPasses && !done(); ++pass)
+        for (int pass = 0; count_target && pass < kMaxUnstickPasses && !done(); ++pass)
         {
             report_.cap_flips += flip_caps();
             const std::size_t before = report_.collapses;
