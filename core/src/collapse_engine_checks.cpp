@@ -168,9 +168,7 @@ bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
     const V3 b = load(point(mesh_.to_vertex_handle(h)));
     const V3 c = load(point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h))));
     const V3 d = load(point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o))));
-    const auto angle = [](const V3& at, const V3& u, const V3& v)
-    { return std::atan2(std::sqrt(sqrnorm(cross(u - at, v - at))), dot(u - at, v - at)); };
-    if (angle(c, a, b) + angle(d, a, b) <= std::numbers::pi + 1e-9)
+    if (corner_angle(c, a, b) + corner_angle(d, a, b) <= std::numbers::pi + 1e-9)
     {
         return false;
     }
@@ -185,14 +183,19 @@ bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
     const VertexHandle corners[4] = {mesh_.from_vertex_handle(h), mesh_.to_vertex_handle(h),
                                      mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)),
                                      mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o))};
-    mesh_.flip(e);
+    flip_and_requeue(h, corners);
     ++report_.blocking_flips;
+    return true;
+}
+
+void CollapseEngine::flip_and_requeue(HalfedgeHandle h, const VertexHandle (&corners)[4])
+{
+    mesh_.flip(mesh_.edge_handle(h));
     // Every edge of the two faces changed a neighbour: evaluated again, refused ones included.
     for (const VertexHandle v : corners)
     {
         for_each_outgoing(mesh_, v, [&](HalfedgeHandle k) { mark_stale(mesh_.edge_handle(k)); });
     }
-    return true;
 }
 
 }  // namespace citylod::detail

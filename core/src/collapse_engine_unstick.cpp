@@ -20,11 +20,6 @@ constexpr double kCapAngleRad = 150.0 * std::numbers::pi / 180.0;
 // vertices lost 36% of its accuracy against the input for 3 vertices fewer.
 constexpr double kCapMaxHeightRatio = 0.5;
 
-double corner_angle(const V3& at, const V3& u, const V3& v)
-{
-    return std::atan2(std::sqrt(sqrnorm(cross(u - at, v - at))), dot(u - at, v - at));
-}
-
 }  // namespace
 
 std::size_t CollapseEngine::flip_caps()
@@ -80,14 +75,12 @@ std::size_t CollapseEngine::flip_caps()
         reference_normal_[fi] = reference_normal_[gi];
         face_region_[fi] = face_region_[gi];
         mesh_.property(region_of_, f) = mesh_.property(region_of_, g);
-        mesh_.flip(e);
+        flip_and_requeue(opposite_widest, corners);
         ++flips;
         // A corner may now touch g's region where it touched only the cap's, or the other way.
         for (const VertexHandle v : corners)
         {
             vertex_region_[static_cast<std::size_t>(v.idx())] = region_summary(v);
-            for_each_outgoing(mesh_, v,
-                              [&](HalfedgeHandle k) { mark_stale(mesh_.edge_handle(k)); });
         }
     }
     return flips;

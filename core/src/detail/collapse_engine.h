@@ -177,6 +177,9 @@ private:
     std::size_t flip_caps();
     // Queues every live edge for evaluation, refused ones included.
     void mark_all_stale();
+    // Flips h's edge, whose two faces have \p corners, and queues the edges around the corners
+    // again.
+    void flip_and_requeue(HalfedgeHandle h, const VertexHandle (&corners)[4]);
     enum class Validity
     {
         ok,

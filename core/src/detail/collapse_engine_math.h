@@ -80,4 +80,10 @@ inline double squared_quality(const V3& a, const V3& b, const V3& c)
     return 12.0 * sqrnorm(cross(b - a, c - a)) / (edges * edges);
 }
 
+// The angle at corner \p at of the triangle (at, u, v), in radians; stable near 0 and pi.
+inline double corner_angle(const V3& at, const V3& u, const V3& v)
+{
+    return std::atan2(std::sqrt(sqrnorm(cross(u - at, v - at))), dot(u - at, v - at));
+}
+
 }  // namespace citylod::detail
