@@ -163,7 +163,12 @@ ObjectCodec<CollapseParams> collapse_codec()
         .field("remove_turned_faces", &CollapseParams::remove_turned_faces, boolean(),
                "a last step removes faces turned over against their region's plane")
         .field("max_region_lean_deg", &CollapseParams::max_region_lean_deg, number(),
-               "a grouped face leaning more than this off its plane is turned, in (0,180]");
+               "a grouped face leaning more than this off its plane is turned, in (0,180]")
+        .field("chunk_faces", &CollapseParams::chunk_faces, count(),
+               "meshes of at least 4 x this many faces collapse in chunks first, in parallel; "
+               "0 = never")
+        .field("chunk_max_error_ratio", &CollapseParams::chunk_max_error_ratio, number(),
+               "largest quadric error of a collapse inside a chunk, in mean edges");
     const std::vector<std::string> keys = c.keys();
     c.validate(
         [keys](const CollapseParams& params, const std::string& path)

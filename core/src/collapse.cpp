@@ -26,8 +26,10 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <queue>
 
+#include "detail/collapse_chunks.h"
 #include "detail/collapse_engine.h"
 #include "detail/stage_invariants.h"
 
@@ -82,6 +84,10 @@ Status validate(const CollapseParams& params)
     {
         return bad("collapse.region_tolerance_ratio must be >= 0");
     }
+    if (!(params.chunk_max_error_ratio >= 0.0) || !std::isfinite(params.chunk_max_error_ratio))
+    {
+        return bad("collapse.chunk_max_error_ratio must be a finite value >= 0");
+    }
     if (!(params.boundary_weight >= 0.0) || !std::isfinite(params.boundary_weight))
     {
         return bad("collapse.boundary_weight must be a finite value >= 0");
@@ -122,15 +128,31 @@ Result<CollapseReport> collapse(Mesh& mesh, const Structure& structure,
 #ifndef NDEBUG
     const bool finite_input = detail::points_finite(mesh);
 #endif
-    detail::CollapseEngine engine(mesh, structure, params, locked_vertices, progress);
-    CollapseReport report = engine.run(snapshot_vertices);
+    bool cancelled = false;
+    std::optional<CollapseReport> chunked;
+    if (detail::collapses_in_chunks(mesh, params))
+    {
+        chunked = detail::collapse_in_chunks(mesh, structure, params, locked_vertices,
+                                             snapshot_vertices, progress, cancelled);
+    }
+    CollapseReport report;
+    if (chunked)
+    {
+        report = std::move(*chunked);
+    }
+    else
+    {
+        detail::CollapseEngine engine(mesh, structure, params, locked_vertices, progress);
+        report = engine.run(snapshot_vertices);
+        cancelled = engine.cancelled();
+    }
     // Debug builds: collapses and snapping keep a finite mesh finite and every face a linked
     // triangle, and the report describes the mesh left.
     assert(!finite_input || detail::points_finite(mesh));
-    assert(engine.cancelled() || detail::faces_are_linked_triangles(mesh));
-    assert(engine.cancelled() ||
+    assert(cancelled || detail::faces_are_linked_triangles(mesh));
+    assert(cancelled ||
            (report.vertices_out == mesh.n_vertices() && report.faces_out == mesh.n_faces()));
-    if (engine.cancelled())
+    if (cancelled)
     {
         return Status::error(Errc::cancelled, "collapse: cancelled");
     }

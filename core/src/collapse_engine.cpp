@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 namespace citylod::detail
 {
@@ -20,12 +21,13 @@ constexpr int kMaxUnstickPasses = 20;
 
 CollapseEngine::CollapseEngine(Mesh& mesh, const Structure& structure, const CollapseParams& params,
                                std::span<const std::uint8_t> locked_vertices,
-                               const Progress* progress)
+                               const Progress* progress, EngineStart start)
     : mesh_(mesh),
       structure_(structure),
       params_(params),
       use_structure_(params.metric == QuadricMetric::hierarchical),
       progress_(progress),
+      start_(std::move(start)),
       collapse_(mesh)
 {
     points_ = mesh_.property(mesh_.points_pph()).data_vector().data();
@@ -57,7 +59,7 @@ CollapseEngine::CollapseEngine(Mesh& mesh, const Structure& structure, const Col
     {
         region_normal_.push_back(load(region.plane.normal));
     }
-    mean_edge_m_ = mean_edge_length(mesh_);
+    mean_edge_m_ = start_.mean_edge_m > 0.0 ? start_.mean_edge_m : mean_edge_length(mesh_);
     region_tolerance_m_ = params_.region_tolerance_ratio * mean_edge_m_;
     cos_max_normal_change_ = std::cos(params_.max_normal_change_deg * std::numbers::pi / 180.0);
     cos_max_region_lean_ = std::cos(params_.max_region_lean_deg * std::numbers::pi / 180.0);
@@ -285,14 +287,49 @@ bool CollapseEngine::reached(std::size_t target) const
     return target > 0 && vertices_ <= target;
 }
 
-CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertices)
+void CollapseEngine::set_up()
 {
     // No reference yet while the input's degenerate faces are repaired: their normals mean nothing.
     reference_normal_.assign(mesh_.n_faces(), Vec3d(0.0, 0.0, 0.0));
-    report_.degenerate_faces_repaired = repair_degenerate_faces();
-    store_reference_normals();
-    max_error_m_ = params_.max_error_m;
+    if (!start_.chunk)
+    {
+        report_.degenerate_faces_repaired = repair_degenerate_faces();
+    }
+    if (start_.reference_normals.size() == mesh_.n_faces())
+    {
+        reference_normal_ = std::move(start_.reference_normals);
+    }
+    else
+    {
+        store_reference_normals();
+    }
     build_quadrics();
+    if (start_.quadrics.size() == mesh_.n_vertices())
+    {
+        quadrics_ = std::move(start_.quadrics);
+        for (std::size_t v = 0; v < quadrics_.size(); ++v)
+        {
+            weight_[v] = quadrics_[v].weight;
+        }
+    }
+}
+
+EngineStart CollapseEngine::prepare()
+{
+    set_up();
+    mesh_.remove_property(region_of_);
+    EngineStart start;
+    start.quadrics = std::move(quadrics_);
+    start.reference_normals = std::move(reference_normal_);
+    start.mean_edge_m = mean_edge_m_;
+    return start;
+}
+
+CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertices)
+{
+    set_up();
+    max_error_m_ = params_.max_error_m;
+    report_.max_error_m = start_.max_error_m;
     heap_.reset(mesh_.n_edges());
     edge_state_.assign(mesh_.n_edges(), EdgeState{Vec3d(0, 0, 0), 0, 0});
     cost_.assign(mesh_.n_edges(), std::numeric_limits<double>::infinity());
@@ -433,6 +470,13 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
         }
     };
     rounds();
+    if (start_.chunk)
+    {
+        mesh_.remove_property(region_of_);
+        report_.vertices_out = vertices_;
+        report_.faces_out = faces_;
+        return report_;
+    }
     unstick();
     // An explicit target is a promise ("at most N vertices whenever validity allows"): when only
     // the region constraints stand in the way, go on without them. The quadrics still prefer the

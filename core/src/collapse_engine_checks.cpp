@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <numbers>
 
 #include "detail/collapse_engine.h"
@@ -183,6 +184,11 @@ bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
     const VertexHandle corners[4] = {mesh_.from_vertex_handle(h), mesh_.to_vertex_handle(h),
                                      mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)),
                                      mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o))};
+    if (std::any_of(std::begin(corners), std::end(corners),
+                    [&](VertexHandle v) { return is_frozen(v); }))
+    {
+        return false;
+    }
     flip_and_requeue(h, corners);
     ++report_.blocking_flips;
     return true;

@@ -38,6 +38,7 @@ struct SimplifyOptions
     double theta_deg = FilterParams{}.theta_deg;
     double angle_deg = SegmentParams{}.angle_tolerance_deg;
     bool lock_boundary = false;
+    std::size_t chunk_faces = CollapseParams{}.chunk_faces;
     bool ascii = false;
     std::string report_path;
     ThreadOption threads;
@@ -117,6 +118,7 @@ int run_simplify(SimplifyOptions& options)
     params.collapse.target_ratio = options.ratio;
     params.collapse.max_error_m = options.max_error_m;
     params.collapse.lock_boundary = options.lock_boundary;
+    params.collapse.chunk_faces = options.chunk_faces;
     // Border vertices that may not move under the collapse must not move under the filter either.
     params.filter.fix_boundary = params.filter.fix_boundary || options.lock_boundary;
     if (!metric_from_string(options.metric, params.collapse.metric))
@@ -274,6 +276,8 @@ int run_simplify(SimplifyOptions& options)
             {"relaxed_collapses", report.collapse.relaxed_collapses},
             {"blocking_flips", report.collapse.blocking_flips},
             {"cap_flips", report.collapse.cap_flips},
+            {"chunks", report.collapse.chunks},
+            {"chunk_collapses", report.collapse.chunk_collapses},
             {"unstuck_collapses", report.collapse.unstuck_collapses},
             {"rejected",
              {{"locked", r.locked},
@@ -346,6 +350,11 @@ void add_simplify_command(CLI::App& app)
     command->add_option("--angle", options->angle_deg, "Region growing angle tolerance (deg)");
     command->add_flag("--lock-boundary", options->lock_boundary,
                       "Never move or remove border vertices");
+    command
+        ->add_option("--chunk-faces", options->chunk_faces,
+                     "Collapse meshes of at least 4 x N faces in chunks of about N faces "
+                     "first, in parallel (0: never)")
+        ->capture_default_str();
     command->add_flag("--ascii", options->ascii, "Write ASCII PLY");
     command->add_option("--report", options->report_path,
                         "Write a JSON report (counts, planes, timings, errors vs the input)");

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "citylod/core/collapse.h"
@@ -24,15 +25,40 @@
 namespace citylod::detail
 {
 
+// What one phase of a collapse in chunks (collapse_chunks.cpp) hands to the engine of the next, so
+// that the phases together behave as one collapse. Empty fields: a collapse on its own.
+struct EngineStart
+{
+    // Per vertex: the quadric accumulated so far; empty: built from the faces (eq. 10).
+    std::vector<Quadric> quadrics;
+    // Per face: its unit normal when the whole collapse started; empty: the faces' normals now.
+    std::vector<Vec3d> reference_normals;
+    double mean_edge_m = 0.0;  // 0: measured on the mesh
+    double max_error_m = 0.0;  // largest quadric error of the collapses made before
+    // A chunk: the rounds only (the degenerate faces were repaired before, the passes for a stuck
+    // loop, the relaxed rounds and the clean-up come after the chunks are joined), and the mesh
+    // is left with its deleted elements. No edge is flipped in a face of a frozen vertex: the
+    // faces around the chunk's seam must stay those of its neighbours.
+    bool chunk = false;
+    std::vector<std::uint8_t> frozen;
+};
+
 class CollapseEngine
 {
 public:
     CollapseEngine(Mesh& mesh, const Structure& structure, const CollapseParams& params,
                    std::span<const std::uint8_t> locked_vertices,
-                   const Progress* progress = nullptr);
+                   const Progress* progress = nullptr, EngineStart start = {});
 
     CollapseReport run(std::span<const std::size_t> snapshot_vertices);
+    // What a collapse in chunks does once on the whole mesh before cutting it: repairs the
+    // degenerate faces and returns the quadrics, reference normals and mean edge length; the
+    // mesh keeps its deleted elements, face_regions() their regions.
+    EngineStart prepare();
     [[nodiscard]] bool cancelled() const { return cancelled_; }
+    [[nodiscard]] std::vector<Quadric> take_quadrics() { return std::move(quadrics_); }
+    [[nodiscard]] const std::vector<int>& face_regions() const { return face_region_; }
+    [[nodiscard]] const CollapseReport& report() const { return report_; }
 
 private:
     // The collapse of halfedge h = (from -> to), both moved to p:
@@ -92,6 +118,10 @@ private:
         }
     };
 
+    [[nodiscard]] bool is_frozen(VertexHandle v) const
+    {
+        return !start_.frozen.empty() && start_.frozen[static_cast<std::size_t>(v.idx())] != 0;
+    }
     [[nodiscard]] bool is_locked(VertexHandle v) const
     {
         return locked_[static_cast<std::size_t>(v.idx())] != 0;
@@ -110,6 +140,8 @@ private:
     }
 
     void build_quadrics();
+    // Repair, reference normals and quadrics: what run() and prepare() do first.
+    void set_up();
     // Each face's unit normal when the collapse starts (zero for a degenerate face), indexed by
     // face: faces keep their handle through collapses, edge flips and snapshots.
     void store_reference_normals();
@@ -210,6 +242,7 @@ private:
     // every collapse that would unfold it counts as a flip.
     bool folds_against_region_ = false;
     const Progress* progress_ = nullptr;
+    EngineStart start_;
     bool cancelled_ = false;
     std::size_t last_reported_ = 0;
     // The mesh's own point array: no vertex is added while the engine runs, so it stays put.

@@ -11,6 +11,7 @@
 #include "citylod/synth/building.h"
 
 #include "mesh_checks.h"
+#include "synth_cases.h"
 
 namespace citylod
 {
@@ -18,7 +19,9 @@ namespace
 {
 
 using synth::Shape;
+using testing::plane_with_hole;
 using testing::SurfaceDistance;
+using testing::truth_planes_present;
 
 // Each true plane is still present when some output faces lie on it: their normals within 5 degrees
 // and their centroids within half a mean edge of it, covering at least a quarter of its area.
@@ -158,23 +161,6 @@ TEST(Simplify, ParseLodTargetsRejectsGarbage)
     EXPECT_EQ(lods[1].kind, LodTarget::Kind::ratio);
 }
 
-Mesh plane_with_hole(double edge_m)
-{
-    Mesh mesh =
-        synth::make_building({.shape = Shape::plane, .edge_length_m = edge_m, .noise_ratio = 0.0})
-            .clean;
-    for (auto f : mesh.faces())
-    {
-        const Vec3d c = mesh.calc_face_centroid(f);
-        if ((c - Vec3d(5, 5, 0)).norm() < 2.0)
-        {
-            mesh.delete_face(f, true);
-        }
-    }
-    mesh.garbage_collection();
-    return mesh;
-}
-
 TEST(Collapse, HolesStayAndLockedBorderDoesNotMove)
 {
     Mesh mesh = plane_with_hole(0.4);
@@ -302,23 +288,6 @@ TEST(Collapse, RejectsMismatchedStructureAndBadParams)
 class SimplifyShapes : public ::testing::TestWithParam<Shape>
 {
 };
-
-// How many of \p b's true planes \p mesh still has (measure_plane_fidelity's criterion).
-std::size_t truth_planes_present(const synth::SyntheticBuilding& b, const Mesh& mesh)
-{
-    std::vector<ReferencePlane> truth;
-    for (const auto& plane : b.planes)
-    {
-        truth.push_back({plane.plane, plane.area_m2});
-    }
-    const auto fidelity = measure_plane_fidelity(truth, mesh);
-    if (!fidelity.ok())
-    {
-        ADD_FAILURE() << fidelity.status.detail;
-        return 0;
-    }
-    return fidelity->planes_present;
-}
 
 // The truth of the block (four touching houses on a ground sheet with an open border) needs
 // exactly 2 x planes vertices. Refused edges that their neighbours' collapses made valid again

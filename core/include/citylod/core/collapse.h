@@ -69,6 +69,18 @@ struct CollapseParams
     //! See remove_turned_faces, in (0, 180]. Chosen by us: region planes are within about 15
     //! degrees of the surface they fit, so 75 keeps the faces left within 90 degrees of it.
     double max_region_lean_deg = 75.0;
+    //! Large meshes (at least 4 x this many faces) are first cut into spatially compact chunks of
+    //! about this many faces, which collapse in parallel their edges of quadric error below
+    //! chunk_max_error_ratio mean edges while the faces around their seams stay as they are; the
+    //! joined mesh then goes through the one greedy collapse. The chunks depend on the mesh only,
+    //! so the result is the same on any number of threads. 0 = never. Chosen by us
+    //! (docs/collapse.md, Chunks): small chunks stay in cache, and a sequential collapse leaves
+    //! every core but one idle.
+    std::size_t chunk_faces = 65536;
+    //! See chunk_faces: the largest quadric error of a collapse inside a chunk, in mean input
+    //! edges. Chosen by us: below it, collapses are the filtered noise of planar regions, which
+    //! the greedy order makes first anyway.
+    double chunk_max_error_ratio = 0.05;
 };
 
 //! Why collapses were refused; each refused collapse is counted once, by its first failed check,
@@ -115,6 +127,10 @@ struct CollapseReport
     //! that followed (docs/collapse.md, "When the loop gets stuck").
     std::size_t cap_flips = 0;
     std::size_t unstuck_collapses = 0;
+    //! Chunks the mesh was cut into first (CollapseParams::chunk_faces; 0: collapsed whole), and
+    //! the collapses made inside them (counted in collapses too).
+    std::size_t chunks = 0;
+    std::size_t chunk_collapses = 0;
     //! Edges collapsed or flipped after the main loop to remove faces turned over against their
     //! region's plane (or, ungrouped, against their normal before the collapse);
     //! docs/reliability.md.

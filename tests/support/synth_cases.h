@@ -1,0 +1,51 @@
+#pragma once
+// Helpers of the collapse tests on synthetic buildings: the truth planes still present, and a
+// plane with a hole.
+
+#include <cstddef>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "citylod/core/metrics.h"
+#include "citylod/synth/building.h"
+
+namespace citylod::testing
+{
+
+//! How many of \p b's true planes \p mesh still has (measure_plane_fidelity's criterion).
+inline std::size_t truth_planes_present(const synth::SyntheticBuilding& b, const Mesh& mesh)
+{
+    std::vector<ReferencePlane> truth;
+    for (const auto& plane : b.planes)
+    {
+        truth.push_back({plane.plane, plane.area_m2});
+    }
+    const auto fidelity = measure_plane_fidelity(truth, mesh);
+    if (!fidelity.ok())
+    {
+        ADD_FAILURE() << fidelity.status.detail;
+        return 0;
+    }
+    return fidelity->planes_present;
+}
+
+//! The clean 10 x 10 m plane of the synthetic shapes at \p edge_m, without the faces within 2 m
+//! of its centre: a border and a hole.
+inline Mesh plane_with_hole(double edge_m)
+{
+    Mesh mesh = synth::make_building(
+                    {.shape = synth::Shape::plane, .edge_length_m = edge_m, .noise_ratio = 0.0})
+                    .clean;
+    for (auto f : mesh.faces())
+    {
+        if ((mesh.calc_face_centroid(f) - Vec3d(5, 5, 0)).norm() < 2.0)
+        {
+            mesh.delete_face(f, true);
+        }
+    }
+    mesh.garbage_collection();
+    return mesh;
+}
+
+}  // namespace citylod::testing

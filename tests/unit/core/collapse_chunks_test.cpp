@@ -1,0 +1,203 @@
+// The collapse of a large mesh in chunks (CollapseParams::chunk_faces), on meshes made large
+// relative to a small chunk size so that the tests stay fast: the chunks join into a valid mesh
+// that keeps its planes, borders, locks and LOD targets, as close to the truth as the collapse
+// of the whole mesh, with the same result on any number of threads.
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "citylod/core/collapse.h"
+#include "citylod/core/metrics.h"
+#include "citylod/core/simplify.h"
+#include "citylod/synth/building.h"
+
+#include "mesh_checks.h"
+#include "synth_cases.h"
+
+namespace citylod
+{
+namespace
+{
+
+using synth::Shape;
+using testing::truth_planes_present;
+
+constexpr std::size_t kChunkFaces = 4096;
+
+// The block of touching houses at 0.5 m edges: 41,470 faces, cut into 10 chunks.
+synth::SyntheticBuilding noisy_block(std::uint64_t seed)
+{
+    return synth::make_building(
+        {.shape = Shape::block, .edge_length_m = 0.5, .noise_ratio = 0.1, .seed = seed});
+}
+
+TEST(CollapseChunks, TheJoinedMeshIsValidAndAsCloseToTheTruthAsTheWholeCollapse)
+{
+    for (const std::uint64_t seed : {1U, 2U})
+    {
+        const auto b = noisy_block(seed);
+        SimplifyParams params;
+        params.collapse.target_vertices = 4 * b.planes.size();
+        params.collapse.chunk_faces = kChunkFaces;
+        Mesh chunked = b.noisy;
+        const auto report = simplify(chunked, params);
+        ASSERT_TRUE(report.ok()) << report.status.detail;
+        // Most of the work happens in the chunks.
+        EXPECT_GE(report->collapse.chunks, 8U) << "seed " << seed;
+        EXPECT_GT(report->collapse.chunk_collapses, report->collapse.collapses / 2)
+            << "seed " << seed;
+        EXPECT_EQ(testing::validity_problem(chunked), "") << "seed " << seed;
+        EXPECT_LE(chunked.n_vertices(), params.collapse.target_vertices) << "seed " << seed;
+        EXPECT_EQ(truth_planes_present(b, chunked), b.planes.size()) << "seed " << seed;
+
+        params.collapse.chunk_faces = 0;
+        Mesh whole = b.noisy;
+        const auto whole_report = simplify(whole, params);
+        ASSERT_TRUE(whole_report.ok()) << whole_report.status.detail;
+        EXPECT_EQ(whole_report->collapse.chunks, 0U);
+        const auto chunked_error = measure_surface_error(b.clean, chunked);
+        const auto whole_error = measure_surface_error(b.clean, whole);
+        ASSERT_TRUE(chunked_error.ok() && whole_error.ok());
+        EXPECT_LT(chunked_error->mean_symmetric, 0.05 * b.mean_edge_length_m) << "seed " << seed;
+        EXPECT_LT(chunked_error->hausdorff, 2.0 * b.mean_edge_length_m) << "seed " << seed;
+        EXPECT_LT(chunked_error->mean_symmetric, 1.5 * whole_error->mean_symmetric)
+            << "seed " << seed;
+    }
+}
+
+TEST(CollapseChunks, SmallerMeshesAreCollapsedWhole)
+{
+    const auto b = noisy_block(1);
+    SimplifyParams params;
+    // 41,470 faces are less than 4 chunks of 12,000.
+    params.collapse.chunk_faces = 12000;
+    Mesh mesh = b.noisy;
+    const auto report = simplify(mesh, params);
+    ASSERT_TRUE(report.ok()) << report.status.detail;
+    EXPECT_EQ(report->collapse.chunks, 0U);
+    EXPECT_EQ(report->collapse.chunk_collapses, 0U);
+}
+
+// The cut depends on the mesh alone and each chunk is collapsed by one thread: the same bits on
+// one thread and on two.
+TEST(CollapseChunks, ResultDoesNotDependOnThreadCount)
+{
+    const auto b = noisy_block(3);
+    SimplifyParams params;
+    params.collapse.target_ratio = 0.01;
+    params.collapse.chunk_faces = kChunkFaces;
+    Mesh one = b.noisy;
+    Mesh two = b.noisy;
+    {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+        const auto report = simplify(one, params);
+        ASSERT_TRUE(report.ok()) << report.status.detail;
+        ASSERT_GT(report->collapse.chunks, 0U);
+    }
+    {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+        ASSERT_TRUE(simplify(two, params).ok());
+    }
+    ASSERT_EQ(one.n_vertices(), two.n_vertices());
+    ASSERT_EQ(one.n_faces(), two.n_faces());
+    for (auto v : one.vertices())
+    {
+        EXPECT_EQ(one.point(v), two.point(v));
+    }
+    for (auto f : one.faces())
+    {
+        const auto a = one.fv_range(f).to_vector();
+        const auto c = two.fv_range(FaceHandle(f.idx())).to_vector();
+        EXPECT_EQ(a, c);
+    }
+}
+
+// A plane of 65,536 faces with a hole, its border locked: the chunks' cuts cross the border and
+// the hole, which keep every vertex where it was.
+TEST(CollapseChunks, LockedBordersDoNotMoveAndTheHoleStays)
+{
+    Mesh mesh = testing::plane_with_hole(0.1);
+    ASSERT_EQ(testing::boundary_loop_count(mesh), 2U);
+    std::vector<Vec3d> border_before;
+    for (auto v : mesh.vertices())
+    {
+        if (mesh.is_boundary(v))
+        {
+            border_before.push_back(mesh.point(v));
+        }
+    }
+    SimplifyParams params;
+    params.collapse.lock_boundary = true;
+    params.collapse.target_ratio = 0.02;
+    params.collapse.chunk_faces = kChunkFaces;
+    const auto report = simplify(mesh, params);
+    ASSERT_TRUE(report.ok()) << report.status.detail;
+    EXPECT_GT(report->collapse.chunks, 0U);
+    EXPECT_EQ(testing::boundary_loop_count(mesh), 2U);
+    EXPECT_EQ(testing::validity_problem(mesh), "");
+    std::vector<Vec3d> border_after;
+    for (auto v : mesh.vertices())
+    {
+        if (mesh.is_boundary(v))
+        {
+            border_after.push_back(mesh.point(v));
+        }
+    }
+    ASSERT_EQ(border_after.size(), border_before.size());
+    const auto by_coordinates = [](const Vec3d& a, const Vec3d& b)
+    { return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3); };
+    std::sort(border_before.begin(), border_before.end(), by_coordinates);
+    std::sort(border_after.begin(), border_after.end(), by_coordinates);
+    for (std::size_t i = 0; i < border_before.size(); ++i)
+    {
+        EXPECT_LT((border_before[i] - border_after[i]).norm(), 1e-6);
+    }
+}
+
+// The chunks stop at their share of the finest LOD target, so every LOD is taken where the
+// whole collapse takes it: at its target (less the few vertices of the faces the clean-up of each
+// LOD removes), not below.
+TEST(CollapseChunks, LodsAreTakenAtTheirTargets)
+{
+    const auto b = noisy_block(1);
+    const std::size_t vertices = b.noisy.n_vertices();
+    const LodTarget lods[] = {{LodTarget::Kind::ratio, 0.2},
+                              {LodTarget::Kind::ratio, 0.02},
+                              {LodTarget::Kind::vertices, 100.0}};
+    const auto by_ratio = [&](double ratio)
+    { return static_cast<std::size_t>(std::ceil(ratio * static_cast<double>(vertices))); };
+    const std::size_t targets[] = {by_ratio(0.2), by_ratio(0.02), 100};
+    SimplifyParams params;
+    params.collapse.chunk_faces = kChunkFaces;
+    Mesh chunked = b.noisy;
+    const auto report = simplify(chunked, params, lods);
+    ASSERT_TRUE(report.ok()) << report.status.detail;
+    EXPECT_GT(report->collapse.chunk_collapses, 0U);
+    EXPECT_LE(report->collapse.chunk_collapses, vertices - targets[0]);
+    params.collapse.chunk_faces = 0;
+    Mesh whole = b.noisy;
+    const auto whole_report = simplify(whole, params, lods);
+    ASSERT_TRUE(whole_report.ok()) << whole_report.status.detail;
+    ASSERT_EQ(report->collapse.lods.size(), 3U);
+    ASSERT_EQ(whole_report->collapse.lods.size(), 3U);
+    for (std::size_t k = 0; k < 3; ++k)
+    {
+        const Mesh& lod = report->collapse.lods[k].mesh;
+        const Mesh& whole_lod = whole_report->collapse.lods[k].mesh;
+        EXPECT_TRUE(report->collapse.lods[k].reached) << "LOD " << k;
+        EXPECT_LE(lod.n_vertices(), targets[k]) << "LOD " << k;
+        EXPECT_LE(std::max(lod.n_vertices(), whole_lod.n_vertices()) -
+                      std::min(lod.n_vertices(), whole_lod.n_vertices()),
+                  targets[k] / 100 + 3)
+            << "LOD " << k << ": " << lod.n_vertices() << " vertices, " << whole_lod.n_vertices()
+            << " in the whole collapse";
+        EXPECT_EQ(testing::validity_problem(lod), "") << "LOD " << k;
+    }
+}
+
+}  // namespace
+}  // namespace citylod
