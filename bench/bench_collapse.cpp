@@ -1,13 +1,14 @@
 // Collapse-stage throughput: collapses per second on synthetic blocks of buildings, segmented once,
-// collapsed to the automatic target (2 x planes) on one thread.
+// collapsed to the automatic target (2 x planes).
 //
 //   bench_collapse [--benchmark_filter=...]
 //
-// BM_Collapse/<edge mm>: the clean block (258k faces at 200 mm, 1.0M at 100 mm), so the figure is
-// the engine's, not the filter's. BM_CollapseFiltered/<edge mm>: the block with noise of 20% of
-// the edge length, filtered first as `citylod simplify` does (the realistic case: costs are no
-// longer ~0 inside the planes). Counters: collapses_per_s, faces, evaluations and heap pops per
-// collapse.
+// BM_Collapse/<edge mm>/<chunk faces, thousands>/<threads>: the clean block (258k faces at 200 mm,
+// 1.0M at 100 mm), so the figure is the engine's, not the filter's; chunk faces 0 collapses the
+// mesh whole (CollapseParams::chunk_faces). BM_CollapseFiltered/...: the block with noise of 20%
+// of the edge length, filtered first as `citylod simplify` does (the realistic case: costs are no
+// longer ~0 inside the planes). Counters: collapses_per_s (wall time of the collapse call),
+// per_core (the same per thread), faces, evaluations and heap pops per collapse.
 
 #include <map>
 #include <utility>
@@ -68,7 +69,10 @@ void run_collapse(benchmark::State& state, bool noisy)
 {
     const double edge_m = static_cast<double>(state.range(0)) / 1000.0;
     const Prepared& input = prepared(edge_m, noisy);
-    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 1);
+    CollapseParams params;
+    params.chunk_faces = static_cast<std::size_t>(state.range(1)) * 1024;
+    const auto threads = static_cast<std::size_t>(state.range(2));
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     std::size_t collapses = 0;
     std::size_t evaluations = 0;
     std::size_t pops = 0;
@@ -78,7 +82,7 @@ void run_collapse(benchmark::State& state, bool noisy)
         state.PauseTiming();
         Mesh mesh = input.mesh;
         state.ResumeTiming();
-        const auto report = collapse(mesh, input.structure, {});
+        const auto report = collapse(mesh, input.structure, params);
         collapses += report->collapses;
         evaluations += report->evaluations;
         pops += report->heap_pops;
@@ -88,6 +92,8 @@ void run_collapse(benchmark::State& state, bool noisy)
     { return static_cast<double>(count) / static_cast<double>(collapses); };
     state.counters["faces"] = static_cast<double>(input.mesh.n_faces());
     state.counters["collapses_per_s"] = static_cast<double>(collapses) / seconds;
+    state.counters["per_core"] =
+        static_cast<double>(collapses) / seconds / static_cast<double>(threads);
     state.counters["evals_per_collapse"] = per_collapse(evaluations);
     state.counters["pops_per_collapse"] = per_collapse(pops);
 }
@@ -104,6 +110,20 @@ void BM_CollapseFiltered(benchmark::State& state)
 
 }  // namespace
 
-BENCHMARK(BM_Collapse)->Arg(200)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_CollapseFiltered)->Arg(200)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Collapse)
+    ->Args({200, 0, 1})
+    ->Args({100, 0, 1})
+    ->Args({100, 64, 1})
+    ->Args({100, 64, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+BENCHMARK(BM_CollapseFiltered)
+    ->Args({200, 0, 1})
+    ->Args({100, 0, 1})
+    ->Args({100, 64, 1})
+    ->Args({100, 64, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_MAIN();

@@ -13,7 +13,9 @@ set(citylod_slow_tests
     SimplifyTower.AnExplicitTargetIsReachedWithBothPlanesUnderNoise
     Files/RealCityJson.DensifiedBuildingsLieOnTheirTruthPlanes/zurich
     FilterGable.WithoutBetaTheRidgeIsRounded
-    CityFootprints.PerTileJobsCoverEveryBuildingOnce)
+    CityFootprints.PerTileJobsCoverEveryBuildingOnce
+    CollapseChunks.TheJoinedMeshIsValidAndAsCloseToTheTruthAsTheWholeCollapse
+    CollapseChunks.LodsAreTakenAtTheirTargets)
 # Whole parameterized families, as regular expressions. The turned-face checks run the stages that
 # EveryStageKeepsAValidMesh already runs under the sanitizers, for a geometric property; together
 # they took 91 s of sanitizer test time.

@@ -71,10 +71,9 @@ TEST(CollapseChunks, TheJoinedMeshIsValidAndAsCloseToTheTruthAsTheWholeCollapse)
 
 TEST(CollapseChunks, SmallerMeshesAreCollapsedWhole)
 {
-    const auto b = noisy_block(1);
+    const auto b = synth::make_building({.shape = Shape::block, .edge_length_m = 1.0});
     SimplifyParams params;
-    // 41,470 faces are less than 4 chunks of 12,000.
-    params.collapse.chunk_faces = 12000;
+    params.collapse.chunk_faces = b.noisy.n_faces() / 4 + 1;
     Mesh mesh = b.noisy;
     const auto report = simplify(mesh, params);
     ASSERT_TRUE(report.ok()) << report.status.detail;
