@@ -15,9 +15,12 @@
 #include "detail/collapse_chunks.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <mutex>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -86,6 +89,54 @@ std::vector<std::int32_t> cut_into_chunks(const Mesh& mesh, std::size_t chunk_fa
     }
     return chunk_of;
 }
+
+// The caller's progress seen from the chunks' threads: one report at a time, as the share of the
+// \p expected collapses made so far; a cancellation stops every chunk at its next report.
+class SharedProgress
+{
+public:
+    SharedProgress(const Progress* caller, std::size_t expected)
+        : caller_(caller), expected_(std::max<std::size_t>(1, expected))
+    {
+        if (caller_ == nullptr)
+        {
+            return;
+        }
+        forward_.every_n_collapses = caller_->every_n_collapses;
+        forward_.report = [this](std::string_view stage, double)
+        {
+            if (stop_.load())
+            {
+                return false;
+            }
+            const std::lock_guard<std::mutex> lock(mutex_);
+            made_ += forward_.every_n_collapses;
+            const double fraction =
+                std::min(1.0, static_cast<double>(made_) / static_cast<double>(expected_));
+            if (!caller_->notify(stage, fraction))
+            {
+                stop_.store(true);
+            }
+            return !stop_.load();
+        };
+    }
+    SharedProgress(const SharedProgress&) = delete;
+    SharedProgress& operator=(const SharedProgress&) = delete;
+
+    [[nodiscard]] const Progress* for_chunks() const
+    {
+        return caller_ != nullptr ? &forward_ : nullptr;
+    }
+    [[nodiscard]] bool cancelled() const { return stop_.load(); }
+
+private:
+    const Progress* caller_;
+    std::size_t expected_;
+    Progress forward_;
+    std::mutex mutex_;
+    std::size_t made_ = 0;
+    std::atomic<bool> stop_{false};
+};
 
 // The counters of an earlier phase added to those of \p into.
 void add_counts(const CollapseReport& phase, CollapseReport& into)
@@ -244,6 +295,37 @@ void build_chunk(const Mesh& mesh, std::span<const FaceHandle> faces, const Seam
     }
 }
 
+// Collapses one chunk's mesh, its seam and the seam's neighbours locked, down to its share of
+// \p floor_vertices of the \p live_vertices, with \p params' bound.
+void collapse_chunk(Chunk& chunk, const Seam& seam, const EngineStart& whole,
+                    const CollapseParams& params, std::size_t floor_vertices,
+                    std::size_t live_vertices, const Progress* progress)
+{
+    const std::size_t n = chunk.mesh.n_vertices();
+    EngineStart start;
+    start.quadrics.reserve(n);
+    std::vector<std::uint8_t> locked(n, 0);
+    start.frozen.assign(n, 0);
+    std::size_t locked_count = 0;
+    for (std::size_t v = 0; v < n; ++v)
+    {
+        const std::uint32_t g = chunk.global_vertex[v];
+        start.quadrics.push_back(whole.quadrics[g]);
+        locked[v] = seam.locked[g];
+        start.frozen[v] = seam.seam[g];
+        locked_count += locked[v];
+    }
+    start.reference_normals = chunk.reference_normals;
+    start.mean_edge_m = whole.mean_edge_m;
+    start.chunk = true;
+    CollapseParams own = params;
+    own.target_vertices = locked_count + (floor_vertices * n + live_vertices - 1) /
+                                             std::max<std::size_t>(1, live_vertices);
+    CollapseEngine engine(chunk.mesh, chunk.structure, own, locked, progress, std::move(start));
+    chunk.report = engine.run({});
+    chunk.quadrics = engine.take_quadrics();
+}
+
 }  // namespace
 
 bool collapses_in_chunks(const Mesh& mesh, const CollapseParams& params)
@@ -297,6 +379,7 @@ std::optional<CollapseReport> collapse_in_chunks(Mesh& mesh, const Structure& st
     const Seam seam = find_seam(mesh, chunk_of, caller_locks);
     const auto live_vertices =
         static_cast<std::size_t>(std::distance(mesh.vertices().begin(), mesh.vertices().end()));
+    const std::size_t expected_collapses = live_vertices - std::min(live_vertices, floor_vertices);
 
     CollapseParams chunk_params = params;
     chunk_params.target_faces = 0;
@@ -308,45 +391,27 @@ std::optional<CollapseReport> collapse_in_chunks(Mesh& mesh, const Structure& st
     }
     std::vector<Chunk> chunks(chunk_faces.size());
     std::vector<std::uint32_t> local(mesh.n_vertices(), kNoVertex);
+    SharedProgress shared_progress(progress, expected_collapses);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks.size(), 1),
                       [&](const tbb::blocked_range<std::size_t>& range)
                       {
                           for (std::size_t c = range.begin(); c != range.end(); ++c)
                           {
-                              Chunk& chunk = chunks[c];
                               build_chunk(mesh, chunk_faces[c], seam, structure, face_region, whole,
-                                          local, chunk);
-                              if (!chunk.built)
+                                          local, chunks[c]);
+                              if (chunks[c].built)
                               {
-                                  continue;
+                                  collapse_chunk(chunks[c], seam, whole, chunk_params,
+                                                 floor_vertices, live_vertices,
+                                                 shared_progress.for_chunks());
                               }
-                              const std::size_t n = chunk.mesh.n_vertices();
-                              EngineStart start;
-                              start.quadrics.reserve(n);
-                              std::vector<std::uint8_t> locked(n, 0);
-                              start.frozen.assign(n, 0);
-                              std::size_t locked_count = 0;
-                              for (std::size_t v = 0; v < n; ++v)
-                              {
-                                  const std::uint32_t g = chunk.global_vertex[v];
-                                  start.quadrics.push_back(whole.quadrics[g]);
-                                  locked[v] = seam.locked[g];
-                                  start.frozen[v] = seam.seam[g];
-                                  locked_count += locked[v];
-                              }
-                              start.reference_normals = chunk.reference_normals;
-                              start.mean_edge_m = whole.mean_edge_m;
-                              start.chunk = true;
-                              CollapseParams own = chunk_params;
-                              own.target_vertices =
-                                  locked_count + (floor_vertices * n + live_vertices - 1) /
-                                                     std::max<std::size_t>(1, live_vertices);
-                              CollapseEngine engine(chunk.mesh, chunk.structure, own, locked,
-                                                    nullptr, std::move(start));
-                              chunk.report = engine.run({});
-                              chunk.quadrics = engine.take_quadrics();
                           }
                       });
+    if (shared_progress.cancelled())
+    {
+        cancelled = true;
+        return whole_report;
+    }
     if (std::any_of(chunks.begin(), chunks.end(), [](const Chunk& c) { return !c.built; }))
     {
         return std::nullopt;
@@ -417,7 +482,19 @@ std::optional<CollapseReport> collapse_in_chunks(Mesh& mesh, const Structure& st
     {
         joined_locks.clear();
     }
-    CollapseEngine engine(joined, joined_structure, rest, joined_locks, progress, std::move(next));
+    // The joined collapse reports on the rest of the caller's bar.
+    const double chunks_share =
+        std::min(1.0, static_cast<double>(report.collapses) /
+                          static_cast<double>(std::max<std::size_t>(1, expected_collapses)));
+    Progress rest_progress;
+    if (progress != nullptr)
+    {
+        rest_progress.every_n_collapses = progress->every_n_collapses;
+        rest_progress.report = [&](std::string_view stage, double fraction)
+        { return progress->notify(stage, chunks_share + (1.0 - chunks_share) * fraction); };
+    }
+    CollapseEngine engine(joined, joined_structure, rest, joined_locks,
+                          progress != nullptr ? &rest_progress : nullptr, std::move(next));
     CollapseReport last = engine.run(snapshot_vertices);
     cancelled = engine.cancelled();
     last.vertices_in = report.vertices_in;

@@ -16,7 +16,8 @@ namespace citylod::detail
 [[nodiscard]] bool collapses_in_chunks(const Mesh& mesh, const CollapseParams& params);
 
 //! collapse() on a mesh collapses_in_chunks() accepts; arguments as collapse(), already checked.
-//! \p cancelled: whether the progress callback cancelled the last phase.
+//! \p cancelled: whether the progress callback cancelled; cancelled in the chunks, \p mesh is left
+//! as it was but for the repair of its degenerate faces.
 //! Returns nothing when the chunks could not be joined into one manifold mesh again (not seen:
 //! the faces around the seams never change), in which case \p mesh is unchanged but for the
 //! repair of its degenerate faces and the caller collapses it whole.

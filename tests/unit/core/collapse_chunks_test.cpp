@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 
 #include "citylod/core/collapse.h"
 #include "citylod/core/metrics.h"
+#include "citylod/core/segment.h"
 #include "citylod/core/simplify.h"
 #include "citylod/synth/building.h"
 
@@ -196,6 +198,49 @@ TEST(CollapseChunks, LodsAreTakenAtTheirTargets)
             << " in the whole collapse";
         EXPECT_EQ(testing::validity_problem(lod), "") << "LOD " << k;
     }
+}
+
+// The chunks report from their threads one at a time on one rising bar, which the joined collapse
+// goes on filling; a cancellation from a chunk's report stops every chunk and leaves the mesh as
+// it was.
+TEST(CollapseChunks, ProgressRisesAndACancelStopsTheChunks)
+{
+    Mesh input = synth::make_building({.shape = Shape::block, .edge_length_m = 0.5}).clean;
+    input.update_face_normals();
+    const auto structure = segment(input, {}, {});
+    ASSERT_TRUE(structure.ok()) << structure.status.detail;
+    CollapseParams params;
+    params.chunk_faces = kChunkFaces;
+
+    std::vector<double> fractions;
+    Progress watch{.report =
+                       [&](std::string_view stage, double fraction)
+                   {
+                       EXPECT_EQ(stage, "collapse");
+                       fractions.push_back(fraction);
+                       return true;
+                   },
+                   .every_n_collapses = 500};
+    Mesh mesh = input;
+    const auto report = collapse(mesh, *structure, params, {}, {}, &watch);
+    ASSERT_TRUE(report.ok()) << report.status.detail;
+    ASSERT_GT(report->chunk_collapses, 5000U);
+    // The chunks report too, not only the joined collapse.
+    ASSERT_GE(fractions.size(), report->collapses / 500 / 2);
+    EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
+    EXPECT_GE(fractions.front(), 0.0);
+    EXPECT_LE(fractions.back(), 1.0);
+
+    std::size_t calls = 0;
+    Progress cancel{.report = [&](std::string_view, double) { return ++calls < 3; },
+                    .every_n_collapses = 500};
+    Mesh cancelled = input;
+    const auto stopped = collapse(cancelled, *structure, params, {}, {}, &cancel);
+    EXPECT_EQ(stopped.status.code, Errc::cancelled);
+    EXPECT_EQ(calls, 3U) << "no report after the cancel";
+    // Stopped in the chunks, before they were joined: the mesh is the input still.
+    EXPECT_EQ(cancelled.n_faces(), input.n_faces());
+    EXPECT_EQ(testing::validity_problem(cancelled), "");
 }
 
 }  // namespace
