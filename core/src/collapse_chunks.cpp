@@ -15,6 +15,7 @@
 #include "detail/collapse_chunks.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <iterator>
@@ -154,15 +155,24 @@ void add_counts(const CollapseReport& phase, CollapseReport& into)
     into.rejected.quality += phase.rejected.quality;
 }
 
+// A chunk while it collapses, then only what the join needs.
 struct Chunk
 {
     Mesh mesh;
     Structure structure;                       // face regions of mesh; the planes of the whole mesh
     std::vector<std::uint32_t> global_vertex;  // per vertex of mesh
     std::vector<Vec3d> reference_normals;      // per face of mesh
-    std::vector<Quadric> quadrics;             // per vertex of mesh, after its collapse
-    CollapseReport report;
     bool built = true;
+    CollapseReport report;
+    // After the collapse, compact and the mesh freed (its arrays keep their input size until
+    // then: together a copy of the whole mesh). Faces in mesh order, each three indices into the
+    // vertices, which come in the order the faces first use them.
+    std::vector<std::array<std::uint32_t, 3>> faces;
+    std::vector<std::int32_t> face_region;
+    std::vector<Vec3d> face_reference_normal;
+    std::vector<std::uint32_t> vertex_global;
+    std::vector<Vec3d> vertex_point;
+    std::vector<Quadric> vertex_quadric;
 };
 
 // What the cut leaves shared between chunks, per vertex of the whole mesh.
@@ -323,7 +333,38 @@ void collapse_chunk(Chunk& chunk, const Seam& seam, const EngineStart& whole,
                                              std::max<std::size_t>(1, live_vertices);
     CollapseEngine engine(chunk.mesh, chunk.structure, own, locked, progress, std::move(start));
     chunk.report = engine.run({});
-    chunk.quadrics = engine.take_quadrics();
+    const std::vector<Quadric> quadrics = engine.take_quadrics();
+
+    std::vector<std::uint32_t> compact_of(n, kNoVertex);
+    for (auto f : chunk.mesh.faces())
+    {
+        const HalfedgeHandle h0 = chunk.mesh.halfedge_handle(f);
+        const HalfedgeHandle h1 = chunk.mesh.next_halfedge_handle(h0);
+        const VertexHandle corners[3] = {chunk.mesh.from_vertex_handle(h0),
+                                         chunk.mesh.to_vertex_handle(h0),
+                                         chunk.mesh.to_vertex_handle(h1)};
+        std::array<std::uint32_t, 3> face{};
+        for (std::size_t k = 0; k < 3; ++k)
+        {
+            const auto v = static_cast<std::size_t>(corners[k].idx());
+            if (compact_of[v] == kNoVertex)
+            {
+                compact_of[v] = static_cast<std::uint32_t>(chunk.vertex_global.size());
+                chunk.vertex_global.push_back(chunk.global_vertex[v]);
+                chunk.vertex_point.push_back(chunk.mesh.point(corners[k]));
+                chunk.vertex_quadric.push_back(quadrics[v]);
+            }
+            face[k] = compact_of[v];
+        }
+        chunk.faces.push_back(face);
+        const auto fi = static_cast<std::size_t>(f.idx());
+        chunk.face_region.push_back(chunk.structure.face_region[fi]);
+        chunk.face_reference_normal.push_back(chunk.reference_normals[fi]);
+    }
+    chunk.mesh = Mesh();
+    chunk.structure = Structure();
+    chunk.global_vertex = {};
+    chunk.reference_normals = {};
 }
 
 }  // namespace
@@ -428,48 +469,39 @@ std::optional<CollapseReport> collapse_in_chunks(Mesh& mesh, const Structure& st
     CollapseReport report = whole_report;
     for (Chunk& chunk : chunks)
     {
-        std::vector<std::int32_t> joined_of(chunk.mesh.n_vertices(), -1);
-        const auto vertex_for = [&](VertexHandle v) -> VertexHandle
+        std::vector<VertexHandle> joined_of(chunk.vertex_global.size());
+        for (std::size_t k = 0; k < joined_of.size(); ++k)
         {
-            std::int32_t& j = joined_of[static_cast<std::size_t>(v.idx())];
-            if (j < 0)
+            const std::uint32_t g = chunk.vertex_global[k];
+            std::int32_t* shared = seam.seam[g] != 0 ? &joined_of_seam[g] : nullptr;
+            if (shared != nullptr && *shared >= 0)
             {
-                const std::uint32_t g = chunk.global_vertex[static_cast<std::size_t>(v.idx())];
-                std::int32_t* shared = seam.seam[g] != 0 ? &joined_of_seam[g] : nullptr;
-                if (shared != nullptr && *shared >= 0)
-                {
-                    j = *shared;
-                }
-                else
-                {
-                    j = joined.add_vertex(chunk.mesh.point(v)).idx();
-                    next.quadrics.push_back(chunk.quadrics[static_cast<std::size_t>(v.idx())]);
-                    joined_locks.push_back(caller_locks.empty() ? 0 : caller_locks[g]);
-                    if (shared != nullptr)
-                    {
-                        *shared = j;
-                    }
-                }
+                joined_of[k] = VertexHandle(*shared);
+                continue;
             }
-            return VertexHandle(j);
-        };
-        for (auto f : chunk.mesh.faces())
+            joined_of[k] = joined.add_vertex(chunk.vertex_point[k]);
+            next.quadrics.push_back(chunk.vertex_quadric[k]);
+            joined_locks.push_back(caller_locks.empty() ? 0 : caller_locks[g]);
+            if (shared != nullptr)
+            {
+                *shared = joined_of[k].idx();
+            }
+        }
+        for (std::size_t f = 0; f < chunk.faces.size(); ++f)
         {
-            const HalfedgeHandle h0 = chunk.mesh.halfedge_handle(f);
-            const HalfedgeHandle h1 = chunk.mesh.next_halfedge_handle(h0);
-            const HalfedgeHandle h2 = chunk.mesh.next_halfedge_handle(h1);
-            const VertexHandle a = vertex_for(chunk.mesh.to_vertex_handle(h2));
-            const VertexHandle b = vertex_for(chunk.mesh.to_vertex_handle(h0));
-            const VertexHandle c = vertex_for(chunk.mesh.to_vertex_handle(h1));
-            if (!joined.add_face(a, b, c).is_valid())
+            const auto& [a, b, c] = chunk.faces[f];
+            if (!joined.add_face(joined_of[a], joined_of[b], joined_of[c]).is_valid())
             {
                 return std::nullopt;
             }
-            const auto fi = static_cast<std::size_t>(f.idx());
-            joined_structure.face_region.push_back(chunk.structure.face_region[fi]);
-            next.reference_normals.push_back(chunk.reference_normals[fi]);
         }
+        joined_structure.face_region.insert(joined_structure.face_region.end(),
+                                            chunk.face_region.begin(), chunk.face_region.end());
+        next.reference_normals.insert(next.reference_normals.end(),
+                                      chunk.face_reference_normal.begin(),
+                                      chunk.face_reference_normal.end());
         add_counts(chunk.report, report);
+        chunk = Chunk();
     }
     next.max_error_m = report.max_error_m;
 
