@@ -1,6 +1,8 @@
 #include "citylod/config/load.h"
 
 #include <algorithm>
+#include <optional>
+#include <string>
 
 #include "citylod/config/json_file.h"
 
@@ -98,10 +100,63 @@ Result<Override> parse_set_option(std::string_view text)
     return result;
 }
 
+namespace
+{
+
+// The first array index of \p pointer (RFC 6901) that lies past the end of its array in
+// \p document, or nothing. nlohmann::json fills an array with nulls up to an index it is asked to
+// set, and a number token under a missing or null value makes a new array: one
+// `--set /lods/9999999999=1` would ask for gigabytes. Only an existing element or the one just
+// after the last may be set.
+std::optional<std::string> index_past_the_end(const nlohmann::json& document,
+                                              const std::string& pointer)
+{
+    const nlohmann::json* node = &document;  // nullptr: not there yet, the set creates it
+    for (std::size_t begin = 1; begin <= pointer.size();)
+    {
+        const std::size_t end = std::min(pointer.find('/', begin), pointer.size());
+        const std::string token = pointer.substr(begin, end - begin);
+        begin = end + 1;
+        if (node != nullptr && node->is_object())
+        {
+            const auto found = node->find(token);
+            node = found != node->end() ? &*found : nullptr;
+            continue;
+        }
+        if (node != nullptr && !node->is_array() && !node->is_null())
+        {
+            return std::nullopt;  // nlohmann refuses to go through a number or a string
+        }
+        const bool number =
+            !token.empty() &&
+            std::all_of(token.begin(), token.end(), [](char c) { return c >= '0' && c <= '9'; });
+        if (!number)
+        {
+            node = nullptr;  // under a null, a new object; in an array, refused by nlohmann
+            continue;
+        }
+        const std::size_t size = node != nullptr && node->is_array() ? node->size() : 0;
+        if (token.size() > 9 || std::stoul(token) > size)
+        {
+            return "index " + token + " is past the end of an array of " + std::to_string(size);
+        }
+        const std::size_t index = std::stoul(token);
+        node = node != nullptr && index < size ? &(*node)[index] : nullptr;
+    }
+    return std::nullopt;
+}
+
+}  // namespace
+
 Status apply_overrides(nlohmann::json& document, std::span<const Override> overrides)
 {
     for (const Override& item : overrides)
     {
+        if (const auto problem = index_past_the_end(document, item.pointer))
+        {
+            return Status::error(Errc::bad_params, item.origin + ": cannot set " + item.pointer +
+                                                       " in the config: " + *problem);
+        }
         try
         {
             const nlohmann::json::json_pointer pointer(item.pointer);

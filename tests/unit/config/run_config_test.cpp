@@ -322,6 +322,35 @@ TEST(RunConfigOverrides, SetOptionParsesJsonOrText)
     EXPECT_NE(status.detail.find("--set /lods/0/ratio"), std::string::npos) << status.detail;
 }
 
+// nlohmann::json pads an array with nulls up to the index it is asked to set: found by fuzzing,
+// `--set /555555555=1` on an empty document asked for 9 GB.
+TEST(RunConfigOverrides, AnIndexPastTheEndOfAnArrayIsRefused)
+{
+    const auto set = [](json document, const std::string& pointer)
+    {
+        const std::vector<Override> overrides = {{pointer, 1, "--set " + pointer}};
+        const Status status = apply_overrides(document, overrides);
+        return std::make_pair(status, document);
+    };
+    const json lods = {{"lods", json::array({json::object(), json::object()})}};
+    const std::pair<json, std::string> refused[] = {{json(), "/555555555"},
+                                                    {lods, "/lods/3"},
+                                                    {lods, "/lods/99999999999999/ratio"},
+                                                    {lods, "/new/7/x"}};
+    for (const auto& [document, pointer] : refused)
+    {
+        const auto [status, after] = set(document, pointer);
+        EXPECT_EQ(status.code, Errc::bad_params) << pointer;
+        EXPECT_NE(status.detail.find("past the end"), std::string::npos) << status.detail;
+        EXPECT_EQ(after, document) << pointer << ": left unchanged";
+    }
+    // An element that exists, the one after the last, and new keys (numbers too) still work.
+    for (const std::string pointer : {"/lods/1/ratio", "/lods/2", "/new/0/x", "/555555555"})
+    {
+        EXPECT_TRUE(set(lods, pointer).first.ok()) << pointer;
+    }
+}
+
 TEST(RunConfig, ValidateForRunNamesWhatIsMissing)
 {
     RunConfig config;

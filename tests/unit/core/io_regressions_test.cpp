@@ -31,6 +31,12 @@ bool is_pipeline_case(const std::filesystem::path& path)
     return path.extension() == ".pipeline";
 }
 
+// Fixtures of the other fuzz targets (config parser: tests/unit/config) share the folder.
+bool is_other_target_case(const std::filesystem::path& path)
+{
+    return path.extension() == ".config" || path.extension() == ".metadata_xml";
+}
+
 // File name -> expected code. Every reader fixture in the folder must be listed here, so that a new
 // one comes with a decision on what the reader should answer.
 const std::map<std::string, Errc>& expected_outcomes()
@@ -47,7 +53,8 @@ TEST(ReadMeshRegressions, EveryFixtureHasItsExpectedOutcome)
     std::size_t replayed = 0;
     for (const auto& entry : std::filesystem::directory_iterator(kRegressions))
     {
-        if (is_pipeline_case(entry.path()) || entry.is_directory())
+        if (is_pipeline_case(entry.path()) || is_other_target_case(entry.path()) ||
+            entry.is_directory())
         {
             continue;
         }
