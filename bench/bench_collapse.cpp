@@ -110,20 +110,13 @@ void BM_CollapseFiltered(benchmark::State& state)
 
 }  // namespace
 
-BENCHMARK(BM_Collapse)
-    ->Args({200, 0, 1})
-    ->Args({100, 0, 1})
-    ->Args({100, 64, 1})
-    ->Args({100, 64, 2})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
-BENCHMARK(BM_CollapseFiltered)
-    ->Args({200, 0, 1})
-    ->Args({100, 0, 1})
-    ->Args({100, 64, 1})
-    ->Args({100, 64, 2})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
+// Whole at both sizes, then the million faces in chunks of 64k on one thread and on two.
+void collapse_cases(benchmark::internal::Benchmark* b)
+{
+    b->Args({200, 0, 1})->Args({100, 0, 1})->Args({100, 64, 1})->Args({100, 64, 2});
+    b->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+}
+
+BENCHMARK(BM_Collapse)->Apply(collapse_cases);
+BENCHMARK(BM_CollapseFiltered)->Apply(collapse_cases);
 BENCHMARK_MAIN();

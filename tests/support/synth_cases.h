@@ -1,7 +1,8 @@
 #pragma once
-// Helpers of the collapse tests on synthetic buildings: the truth planes still present, and a
-// plane with a hole.
+// Helpers of the collapse tests on synthetic buildings: the truth planes still present, a plane
+// with a hole, and its border.
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -46,6 +47,25 @@ inline Mesh plane_with_hole(double edge_m)
     }
     mesh.garbage_collection();
     return mesh;
+}
+
+//! The positions of \p mesh's border vertices, sorted by coordinates: the same list before and
+//! after a collapse whose border is locked.
+inline std::vector<Vec3d> sorted_border_points(const Mesh& mesh)
+{
+    std::vector<Vec3d> border;
+    for (auto v : mesh.vertices())
+    {
+        if (mesh.is_boundary(v))
+        {
+            border.push_back(mesh.point(v));
+        }
+    }
+    std::sort(
+        border.begin(), border.end(),
+        [](const Vec3d& a, const Vec3d& b)
+        { return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3); });
+    return border;
 }
 
 }  // namespace citylod::testing

@@ -123,14 +123,7 @@ TEST(CollapseChunks, LockedBordersDoNotMoveAndTheHoleStays)
 {
     Mesh mesh = testing::plane_with_hole(0.1);
     ASSERT_EQ(testing::boundary_loop_count(mesh), 2U);
-    std::vector<Vec3d> border_before;
-    for (auto v : mesh.vertices())
-    {
-        if (mesh.is_boundary(v))
-        {
-            border_before.push_back(mesh.point(v));
-        }
-    }
+    const std::vector<Vec3d> border_before = testing::sorted_border_points(mesh);
     SimplifyParams params;
     params.collapse.lock_boundary = true;
     params.collapse.target_ratio = 0.02;
@@ -140,19 +133,8 @@ TEST(CollapseChunks, LockedBordersDoNotMoveAndTheHoleStays)
     EXPECT_GT(report->collapse.chunks, 0U);
     EXPECT_EQ(testing::boundary_loop_count(mesh), 2U);
     EXPECT_EQ(testing::validity_problem(mesh), "");
-    std::vector<Vec3d> border_after;
-    for (auto v : mesh.vertices())
-    {
-        if (mesh.is_boundary(v))
-        {
-            border_after.push_back(mesh.point(v));
-        }
-    }
+    const std::vector<Vec3d> border_after = testing::sorted_border_points(mesh);
     ASSERT_EQ(border_after.size(), border_before.size());
-    const auto by_coordinates = [](const Vec3d& a, const Vec3d& b)
-    { return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3); };
-    std::sort(border_before.begin(), border_before.end(), by_coordinates);
-    std::sort(border_after.begin(), border_after.end(), by_coordinates);
     for (std::size_t i = 0; i < border_before.size(); ++i)
     {
         EXPECT_LT((border_before[i] - border_after[i]).norm(), 1e-6);
