@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <numbers>
 #include <utility>
@@ -63,8 +64,11 @@ CollapseEngine::CollapseEngine(Mesh& mesh, const Structure& structure, const Col
     region_tolerance_m_ = params_.region_tolerance_ratio * mean_edge_m_;
     cos_max_normal_change_ = std::cos(params_.max_normal_change_deg * std::numbers::pi / 180.0);
     cos_max_region_lean_ = std::cos(params_.max_region_lean_deg * std::numbers::pi / 180.0);
-    vertices_ = mesh_.n_vertices();
-    faces_ = mesh_.n_faces();
+    // Live elements only: a collapse in chunks that falls back to the whole mesh hands it over
+    // with the elements its degenerate-face repair deleted.
+    vertices_ =
+        static_cast<std::size_t>(std::distance(mesh_.vertices().begin(), mesh_.vertices().end()));
+    faces_ = static_cast<std::size_t>(std::distance(mesh_.faces().begin(), mesh_.faces().end()));
     report_.vertices_in = vertices_;
     report_.faces_in = faces_;
 
