@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -224,6 +225,35 @@ TEST(CollapseChunks, ProgressRisesAndACancelStopsTheChunks)
     EXPECT_EQ(cancelled.n_faces(), input.n_faces());
     EXPECT_EQ(testing::validity_problem(cancelled), "");
 }
+
+// Every shape of the generator, noisy, cut into 10 chunks, so that seams run through every kind of
+// geometry (creases, curved walls, the dome, the torus, borders): the joined mesh and its collapse
+// stay valid and reach the vertex target.
+class CollapseChunksOnShapes : public ::testing::TestWithParam<Shape>
+{
+};
+
+TEST_P(CollapseChunksOnShapes, SmallChunksGiveAValidMeshAtTheTarget)
+{
+    const auto b = synth::make_building({.shape = GetParam(), .noise_ratio = 0.3});
+    SimplifyParams params;
+    params.collapse.chunk_faces = b.noisy.n_faces() / 10;
+    params.collapse.target_vertices = std::max<std::size_t>(2 * b.planes.size(), 16);
+    Mesh mesh = b.noisy;
+    const auto report = simplify(mesh, params);
+    ASSERT_TRUE(report.ok()) << report.status.detail;
+    EXPECT_EQ(report->collapse.chunks, 10U);
+    EXPECT_GT(report->collapse.chunk_collapses, 0U);
+    EXPECT_EQ(testing::validity_problem(mesh), "");
+    EXPECT_LE(mesh.n_vertices(), params.collapse.target_vertices + 2);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, CollapseChunksOnShapes,
+                         ::testing::Values(Shape::plane, Shape::flat, Shape::gable, Shape::hip,
+                                           Shape::l_shape, Shape::dormers, Shape::tower,
+                                           Shape::dome, Shape::block, Shape::torus),
+                         [](const ::testing::TestParamInfo<Shape>& param_info)
+                         { return std::string(synth::to_string(param_info.param)); });
 
 }  // namespace
 }  // namespace citylod
