@@ -15,9 +15,13 @@ set(citylod_slow_tests
     FilterGable.WithoutBetaTheRidgeIsRounded
     CityFootprints.PerTileJobsCoverEveryBuildingOnce
     CollapseChunks.TheJoinedMeshIsValidAndAsCloseToTheTruthAsTheWholeCollapse
-    CollapseChunks.LodsAreTakenAtTheirTargets)
+    CollapseChunks.LodsAreTakenAtTheirTargets
+    CollapseChunks.ResultDoesNotDependOnThreadCount)
 # Whole parameterized families, as regular expressions. The turned-face checks run the stages that
 # EveryStageKeepsAValidMesh already runs under the sanitizers, for a geometric property; together
 # they took 91 s of sanitizer test time.
 set(citylod_slow_test_patterns
-    "OutputTurnsNoFaceOverBeyondTheKnownFolds")
+    "OutputTurnsNoFaceOverBeyondTheKnownFolds"
+    # The chunk path on every shape, 18 s under the sanitizers; CollapseChunks.Locked* and
+    # CollapseChunks.Progress* run it there.
+    "CollapseChunksOnShapes")
