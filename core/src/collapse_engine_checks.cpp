@@ -114,8 +114,13 @@ CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec
 HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p, HalfedgeHandle* blocking)
 {
     // The link condition is symmetric in the two directions, so the edge's first halfedge is
-    // collapsed: its to-vertex survives at p.
-    const HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
+    // collapsed: its to-vertex survives at p. In a chunk a locked end survives under its own
+    // handle instead, so that the join finds the caller's locks by it.
+    HalfedgeHandle h = mesh_.halfedge_handle(e, 0);
+    if (start_.chunk && is_locked(mesh_.from_vertex_handle(h)))
+    {
+        h = mesh_.opposite_halfedge_handle(h);
+    }
     if (!link_.ok(mesh_, h))
     {
         ++report_.rejected.topology;

@@ -142,6 +142,53 @@ TEST(CollapseChunks, LockedBordersDoNotMoveAndTheHoleStays)
     }
 }
 
+// The caller's locks inside the mesh (a line across it and a scatter of vertices), not on its
+// border: each locked vertex stays where it was, whichever chunk or phase collapses next to it. A
+// chunk used to keep a locked position under the handle of the vertex collapsed into it, and the
+// join then lost the lock (267 of 613 moved).
+TEST(CollapseChunks, LockedVerticesInsideTheMeshDoNotMove)
+{
+    const auto b = synth::make_building({.shape = Shape::gable, .edge_length_m = 0.2});
+    Mesh mesh = b.clean;
+    std::vector<std::uint8_t> locks(mesh.n_vertices(), 0);
+    std::vector<Vec3d> locked_points;
+    for (auto v : mesh.vertices())
+    {
+        const Vec3d& p = mesh.point(v);
+        if (std::abs(p[0] - 4.0) < 0.08 || v.idx() % 97 == 0)
+        {
+            locks[static_cast<std::size_t>(v.idx())] = 1;
+            locked_points.push_back(p);
+        }
+    }
+    ASSERT_GT(locked_points.size(), 100U);
+    SimplifyParams params;
+    params.filter.iterations = 0;
+    // segment's contour projection does not know the locks and moves the locked vertices it
+    // finds on a contour line (6 of these, with or without chunks): not what this test is about.
+    params.segment.project_contours = false;
+    params.collapse.target_ratio = 0.05;
+    params.collapse.chunk_faces = b.clean.n_faces() / 10;
+    const auto report = simplify(mesh, params, {}, locks);
+    ASSERT_TRUE(report.ok()) << report.status.detail;
+    EXPECT_EQ(report->collapse.chunks, 10U);
+    EXPECT_EQ(testing::validity_problem(mesh), "");
+    std::vector<Vec3d> kept;
+    for (auto v : mesh.vertices())
+    {
+        kept.push_back(mesh.point(v));
+    }
+    const auto by_coordinates = [](const Vec3d& a, const Vec3d& c)
+    { return std::lexicographical_compare(a.data(), a.data() + 3, c.data(), c.data() + 3); };
+    std::sort(kept.begin(), kept.end(), by_coordinates);
+    std::size_t missing = 0;
+    for (const Vec3d& p : locked_points)
+    {
+        missing += std::binary_search(kept.begin(), kept.end(), p, by_coordinates) ? 0U : 1U;
+    }
+    EXPECT_EQ(missing, 0U) << "of " << locked_points.size() << " locked vertices";
+}
+
 // The chunks stop at their share of the finest LOD target, so every LOD is taken where the
 // whole collapse takes it: at its target (less the few vertices of the faces the clean-up of each
 // LOD removes), not below.
