@@ -200,7 +200,8 @@ Status validate(const SegmentParams& params)
 }
 
 Result<Structure> segment(Mesh& mesh, std::span<const Vec3d> face_normals,
-                          const SegmentParams& params)
+                          const SegmentParams& params,
+                          std::span<const std::uint8_t> locked_vertices)
 {
     const auto start = std::chrono::steady_clock::now();
     if (Status status = validate(params); !status)
@@ -317,8 +318,9 @@ Result<Structure> segment(Mesh& mesh, std::span<const Vec3d> face_normals,
     stats.contour_edges = structure.contour_edges.size();
     if (params.project_contours && !structure.contour_edges.empty())
     {
-        const detail::ProjectionCounts moved = detail::project_contour_vertices(
-            mesh, structure, params.projection_min_angle_deg, stats.max_projection_m);
+        const detail::ProjectionCounts moved =
+            detail::project_contour_vertices(mesh, structure, params.projection_min_angle_deg,
+                                             stats.max_projection_m, locked_vertices);
         stats.contour_vertices_projected = moved.contour_vertices_projected;
         stats.corner_vertices_projected = moved.corner_vertices_projected;
         stats.projections_skipped_parallel = moved.skipped_parallel;

@@ -136,7 +136,8 @@ void find_contours(const Mesh& mesh, double min_angle_deg, Structure& structure)
 }
 
 ProjectionCounts project_contour_vertices(Mesh& mesh, const Structure& structure,
-                                          double min_angle_deg, double max_move_m)
+                                          double min_angle_deg, double max_move_m,
+                                          std::span<const std::uint8_t> locked)
 {
     ProjectionCounts counts;
     const double min_eigenvalue = min_eigenvalue_for(min_angle_deg);
@@ -150,7 +151,9 @@ ProjectionCounts project_contour_vertices(Mesh& mesh, const Structure& structure
     std::vector<std::uint32_t> vertices;
     for (std::size_t v = 0; v < is_contour.size(); ++v)
     {
-        if (is_contour[v] != 0)
+        // The collapse's locks hold from here: a locked tile-cut vertex moved here would no longer
+        // meet its neighbour tile's copy.
+        if (is_contour[v] != 0 && (v >= locked.size() || locked[v] == 0))
         {
             vertices.push_back(static_cast<std::uint32_t>(v));
         }

@@ -136,7 +136,7 @@ Result<SimplifyReport> simplify(Mesh& mesh, const SimplifyParams& params,
     const SegmentParams segment_params =
         params.run_filter ? segment_params_after_filter(params.segment, report.filter)
                           : params.segment;
-    auto structure = segment(mesh, normals, segment_params);
+    auto structure = segment(mesh, normals, segment_params, locked_vertices);
     if (!structure)
     {
         return structure.status;

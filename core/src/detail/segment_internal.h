@@ -106,8 +106,10 @@ struct ProjectionCounts
 };
 
 // Moves the vertices of the contour edges onto the intersection of their regions' planes.
+//! \p locked: empty or one entry per vertex, non-zero = left in place.
 [[nodiscard]] ProjectionCounts project_contour_vertices(Mesh& mesh, const Structure& structure,
-                                                        double min_angle_deg, double max_move_m);
+                                                        double min_angle_deg, double max_move_m,
+                                                        std::span<const std::uint8_t> locked);
 
 // Shared by contour lines and vertex projection: the least-squares point of a set of planes
 // closest to \p p (minimum-norm correction). Directions in which the normals span less than

@@ -145,7 +145,8 @@ TEST(CollapseChunks, LockedBordersDoNotMoveAndTheHoleStays)
 // The caller's locks inside the mesh (a line across it and a scatter of vertices), not on its
 // border: each locked vertex stays where it was, whichever chunk or phase collapses next to it. A
 // chunk used to keep a locked position under the handle of the vertex collapsed into it, and the
-// join then lost the lock (267 of 613 moved).
+// join then lost the lock (267 of 613 moved); segment's contour projection moved 6 more, with or
+// without chunks, before it left the locked vertices alone.
 TEST(CollapseChunks, LockedVerticesInsideTheMeshDoNotMove)
 {
     const auto b = synth::make_building({.shape = Shape::gable, .edge_length_m = 0.2});
@@ -164,9 +165,6 @@ TEST(CollapseChunks, LockedVerticesInsideTheMeshDoNotMove)
     ASSERT_GT(locked_points.size(), 100U);
     SimplifyParams params;
     params.filter.iterations = 0;
-    // segment's contour projection does not know the locks and moves the locked vertices it
-    // finds on a contour line (6 of these, with or without chunks): not what this test is about.
-    params.segment.project_contours = false;
     params.collapse.target_ratio = 0.05;
     params.collapse.chunk_faces = b.clean.n_faces() / 10;
     const auto report = simplify(mesh, params, {}, locks);

@@ -191,11 +191,13 @@ struct Structure
 
 //! Segments \p mesh. \p face_normals are the filtered normals (FilterReport::face_normals), indexed
 //! by face; when empty the geometric face normals are used. With params.project_contours the mesh's
-//! contour vertices are moved and its face normals updated. Deterministic whatever the number of
-//! TBB threads.
+//! contour vertices are moved and its face normals updated, except \p locked_vertices (when not
+//! empty, one entry per vertex, non-zero = never moved: the collapse's locks). Deterministic
+//! whatever the number of TBB threads.
 //! \return bad_params (invalid params, or face_normals.size() != mesh.n_faces()), empty_mesh (no
 //! face), invalid_geometry (non-finite points, or all edges of zero length).
 [[nodiscard]] Result<Structure> segment(Mesh& mesh, std::span<const Vec3d> face_normals,
-                                        const SegmentParams& params = {});
+                                        const SegmentParams& params = {},
+                                        std::span<const std::uint8_t> locked_vertices = {});
 
 }  // namespace citylod
