@@ -17,9 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <cmath>
 #include <iterator>
-#include <limits>
 #include <mutex>
 #include <string_view>
 #include <unordered_map>
@@ -29,6 +27,7 @@
 #include <tbb/parallel_for.h>
 
 #include "detail/collapse_engine.h"
+#include "detail/morton_order.h"
 
 namespace citylod::detail
 {
@@ -38,55 +37,23 @@ namespace
 constexpr std::size_t kMinChunks = 4;
 constexpr std::uint32_t kNoVertex = 0xFFFFFFFFU;
 
-// Every third bit of the low 21 bits of x.
-std::uint64_t spread_bits(std::uint64_t x)
-{
-    x &= 0x1FFFFFU;
-    x = (x | (x << 32U)) & 0x1F00000000FFFFULL;
-    x = (x | (x << 16U)) & 0x1F0000FF0000FFULL;
-    x = (x | (x << 8U)) & 0x100F00F00F00F00FULL;
-    x = (x | (x << 4U)) & 0x10C30C30C30C30C3ULL;
-    x = (x | (x << 2U)) & 0x1249249249249249ULL;
-    return x;
-}
-
 // Chunk index per face (-1: deleted), faces of a chunk consecutive along the Morton curve.
 std::vector<std::int32_t> cut_into_chunks(const Mesh& mesh, std::size_t chunk_faces,
                                           std::vector<std::vector<FaceHandle>>& chunks)
 {
-    const BoundingBox box = bounding_box(mesh);
-    const Vec3d extent = box.max - box.min;
-    const double largest = std::max({extent[0], extent[1], extent[2]});
-    const double scale = largest > 0.0 ? 2097151.0 / largest : 0.0;
-    std::vector<std::pair<std::uint64_t, std::int32_t>> keys;
-    keys.reserve(mesh.n_faces());
-    for (auto f : mesh.faces())
-    {
-        Vec3d centroid(0.0, 0.0, 0.0);
-        for (auto v : mesh.fv_range(f))
-        {
-            centroid += mesh.point(v);
-        }
-        centroid /= 3.0;
-        std::uint64_t code = 0;
-        for (int axis = 0; axis < 3; ++axis)
-        {
-            const double cell =
-                std::clamp((centroid[axis] - box.min[axis]) * scale, 0.0, 2097151.0);
-            code |= spread_bits(static_cast<std::uint64_t>(cell)) << static_cast<unsigned>(axis);
-        }
-        keys.emplace_back(code, f.idx());
-    }
-    std::sort(keys.begin(), keys.end());
-    const std::size_t count = std::max<std::size_t>(
-        1, (keys.size() + chunk_faces / 2) / std::max<std::size_t>(1, chunk_faces));
+    const std::vector<std::uint32_t> order = morton_face_order(mesh);
+    const auto live = static_cast<std::size_t>(std::count_if(
+        order.begin(), order.end(),
+        [&](std::uint32_t f) { return !mesh.status(FaceHandle(static_cast<int>(f))).deleted(); }));
+    const std::size_t count =
+        std::max<std::size_t>(1, (live + chunk_faces / 2) / std::max<std::size_t>(1, chunk_faces));
     chunks.assign(count, {});
     std::vector<std::int32_t> chunk_of(mesh.n_faces(), -1);
-    for (std::size_t k = 0; k < keys.size(); ++k)
+    for (std::size_t k = 0; k < live; ++k)  // the deleted faces come last
     {
-        const std::size_t c = k * count / keys.size();
-        chunks[c].emplace_back(keys[k].second);
-        chunk_of[static_cast<std::size_t>(keys[k].second)] = static_cast<std::int32_t>(c);
+        const std::size_t c = k * count / live;
+        chunks[c].emplace_back(static_cast<int>(order[k]));
+        chunk_of[order[k]] = static_cast<std::int32_t>(c);
     }
     return chunk_of;
 }
@@ -323,7 +290,11 @@ void collapse_chunk(Chunk& chunk, const Seam& seam, const EngineStart& whole,
         start.quadrics.push_back(whole.quadrics[g]);
         locked[v] = seam.locked[g];
         start.frozen[v] = seam.seam[g];
-        locked_count += locked[v];
+        // The engine locks the border itself under lock_boundary: those stay too.
+        const bool stays =
+            locked[v] != 0 ||
+            (params.lock_boundary && chunk.mesh.is_boundary(VertexHandle(static_cast<int>(v))));
+        locked_count += stays ? 1U : 0U;
     }
     start.reference_normals = chunk.reference_normals;
     start.mean_edge_m = whole.mean_edge_m;
@@ -405,19 +376,9 @@ std::optional<CollapseReport> collapse_in_chunks(Mesh& mesh, const Structure& st
     std::vector<std::vector<FaceHandle>> chunk_faces;
     const std::vector<std::int32_t> chunk_of =
         cut_into_chunks(mesh, params.chunk_faces, chunk_faces);
-    std::vector<std::uint8_t> caller_locks(locked_vertices.begin(), locked_vertices.end());
-    if (params.lock_boundary)
-    {
-        caller_locks.resize(mesh.n_vertices(), 0);
-        for (auto v : mesh.vertices())
-        {
-            if (mesh.is_boundary(v))
-            {
-                caller_locks[static_cast<std::size_t>(v.idx())] = 1;
-            }
-        }
-    }
-    const Seam seam = find_seam(mesh, chunk_of, caller_locks);
+    // lock_boundary needs no entry here: each chunk's engine locks its mesh's border (the real one
+    // and the seam), and the joined one the real border.
+    const Seam seam = find_seam(mesh, chunk_of, locked_vertices);
     const auto live_vertices =
         static_cast<std::size_t>(std::distance(mesh.vertices().begin(), mesh.vertices().end()));
     const std::size_t expected_collapses = live_vertices - std::min(live_vertices, floor_vertices);
@@ -481,7 +442,7 @@ std::optional<CollapseReport> collapse_in_chunks(Mesh& mesh, const Structure& st
             }
             joined_of[k] = joined.add_vertex(chunk.vertex_point[k]);
             next.quadrics.push_back(chunk.vertex_quadric[k]);
-            joined_locks.push_back(caller_locks.empty() ? 0 : caller_locks[g]);
+            joined_locks.push_back(!locked_vertices.empty() && locked_vertices[g] != 0 ? 1 : 0);
             if (shared != nullptr)
             {
                 *shared = joined_of[k].idx();

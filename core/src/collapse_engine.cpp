@@ -308,14 +308,6 @@ void CollapseEngine::set_up()
         store_reference_normals();
     }
     build_quadrics();
-    if (start_.quadrics.size() == mesh_.n_vertices())
-    {
-        quadrics_ = std::move(start_.quadrics);
-        for (std::size_t v = 0; v < quadrics_.size(); ++v)
-        {
-            weight_[v] = quadrics_[v].weight;
-        }
-    }
 }
 
 EngineStart CollapseEngine::prepare()

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 
 #include "detail/collapse_engine.h"
 #include "detail/plane_geometry.h"
@@ -27,6 +28,30 @@ double tie_break(double weight, double squared_length)
 }  // namespace
 
 void CollapseEngine::build_quadrics()
+{
+    const std::size_t vertices = mesh_.n_vertices();
+    if (start_.quadrics.size() == vertices)
+    {
+        // Handed over by an earlier phase: only the region summaries are the mesh's own.
+        quadrics_ = std::move(start_.quadrics);
+        vertex_region_.assign(vertices, kNoRegion);
+        for (auto v : mesh_.vertices())
+        {
+            vertex_region_[static_cast<std::size_t>(v.idx())] = region_summary(v);
+        }
+    }
+    else
+    {
+        accumulate_quadrics();
+    }
+    weight_.resize(vertices);
+    for (std::size_t v = 0; v < vertices; ++v)
+    {
+        weight_[v] = quadrics_[v].weight;
+    }
+}
+
+void CollapseEngine::accumulate_quadrics()
 {
     // One pass over the faces adds each face plane to its three corners and gathers what eq. (10)
     // needs per vertex (whether all its faces lie in one region, and their area); no per-face
@@ -113,11 +138,6 @@ void CollapseEngine::build_quadrics()
             quadrics_[static_cast<std::size_t>(mesh_.from_vertex_handle(h).idx())] += border;
             quadrics_[static_cast<std::size_t>(mesh_.to_vertex_handle(h).idx())] += border;
         }
-    }
-    weight_.resize(vertices);
-    for (std::size_t v = 0; v < vertices; ++v)
-    {
-        weight_[v] = quadrics_[v].weight;
     }
 }
 

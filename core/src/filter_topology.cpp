@@ -12,6 +12,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "detail/morton_order.h"
+
 namespace citylod::detail
 {
 namespace
@@ -30,18 +32,6 @@ void parallel_over(std::size_t n, const Body& body)
                               body(i);
                           }
                       });
-}
-
-// Spreads the low 21 bits of x to every third bit.
-[[nodiscard]] std::uint64_t spread_bits(std::uint64_t x)
-{
-    x &= 0x1FFFFFULL;
-    x = (x | (x << 32)) & 0x1F00000000FFFFULL;
-    x = (x | (x << 16)) & 0x1F0000FF0000FFULL;
-    x = (x | (x << 8)) & 0x100F00F00F00F00FULL;
-    x = (x | (x << 4)) & 0x10C30C30C30C30C3ULL;
-    x = (x | (x << 2)) & 0x1249249249249249ULL;
-    return x;
 }
 
 // Visits every face that shares at least one vertex with face f, except f, exactly once: a face is
@@ -114,48 +104,6 @@ MeshFaces read_faces(const Mesh& mesh)
     return m;
 }
 
-// Mesh face indices in Morton order of their centroids (ties by index); deleted faces last.
-std::vector<std::uint32_t> spatial_face_order(const Mesh& mesh, const MeshFaces& m)
-{
-    const std::size_t nf = m.alive.size();
-    const BoundingBox box = bounding_box(mesh);
-    const Vec3d extent = box.max - box.min;
-    const double largest = std::max({extent[0], extent[1], extent[2], 1e-300});
-    const double scale = static_cast<double>((1U << 21) - 1U) / largest;
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(nf);
-    parallel_over(nf,
-                  [&](std::size_t f)
-                  {
-                      if (m.alive[f] == 0)
-                      {
-                          keys[f] = {std::numeric_limits<std::uint64_t>::max(),
-                                     static_cast<std::uint32_t>(f)};
-                          return;
-                      }
-                      Vec3d centroid(0.0, 0.0, 0.0);
-                      for (const std::uint32_t v : m.corners[f])
-                      {
-                          centroid += mesh.point(VertexHandle(static_cast<int>(v)));
-                      }
-                      centroid = (centroid / 3.0 - box.min) * scale;
-                      std::uint64_t code = 0;
-                      for (std::size_t axis = 0; axis < 3; ++axis)
-                      {
-                          const double q =
-                              std::clamp(centroid[axis], 0.0, static_cast<double>((1U << 21) - 1U));
-                          code |= spread_bits(static_cast<std::uint64_t>(q)) << axis;
-                      }
-                      keys[f] = {code, static_cast<std::uint32_t>(f)};
-                  });
-    std::sort(keys.begin(), keys.end());
-    std::vector<std::uint32_t> order(nf);
-    for (std::size_t i = 0; i < nf; ++i)
-    {
-        order[i] = keys[i].second;
-    }
-    return order;
-}
-
 }  // namespace
 
 FilterTopology build_filter_topology(const Mesh& mesh, bool fix_boundary)
@@ -166,7 +114,7 @@ FilterTopology build_filter_topology(const Mesh& mesh, bool fix_boundary)
     const std::size_t nf = t.n_faces;
     const std::size_t nv = t.n_vertices;
     const MeshFaces m = read_faces(mesh);
-    t.face_order = spatial_face_order(mesh, m);
+    t.face_order = morton_face_order(mesh);
 
     // Vertices in order of first use by the (sorted) faces, then the unused ones.
     std::vector<std::uint32_t> vertex_rank(nv, kNone);

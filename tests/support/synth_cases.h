@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -49,6 +50,12 @@ inline Mesh plane_with_hole(double edge_m)
     return mesh;
 }
 
+//! Lexicographic order of positions, for sorting and searching them.
+inline bool by_coordinates(const Vec3d& a, const Vec3d& b)
+{
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+}
+
 //! The positions of \p mesh's border vertices, sorted by coordinates: the same list before and
 //! after a collapse whose border is locked.
 inline std::vector<Vec3d> sorted_border_points(const Mesh& mesh)
@@ -61,11 +68,27 @@ inline std::vector<Vec3d> sorted_border_points(const Mesh& mesh)
             border.push_back(mesh.point(v));
         }
     }
-    std::sort(
-        border.begin(), border.end(),
-        [](const Vec3d& a, const Vec3d& b)
-        { return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3); });
+    std::sort(border.begin(), border.end(), by_coordinates);
     return border;
+}
+
+//! Empty when \p mesh's border vertices are \p before (sorted_border_points), each within
+//! \p tolerance; otherwise what moved.
+inline std::string border_moved(const std::vector<Vec3d>& before, const Mesh& mesh,
+                                double tolerance)
+{
+    const std::vector<Vec3d> after = sorted_border_points(mesh);
+    if (after.size() != before.size())
+    {
+        return std::to_string(before.size()) + " border vertices became " +
+               std::to_string(after.size());
+    }
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < before.size(); ++i)
+    {
+        moved += (before[i] - after[i]).norm() < tolerance ? 0U : 1U;
+    }
+    return moved == 0 ? std::string() : std::to_string(moved) + " border vertices moved";
 }
 
 }  // namespace citylod::testing

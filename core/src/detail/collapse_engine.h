@@ -139,7 +139,11 @@ private:
         return face_region_[static_cast<std::size_t>(f.idx())];
     }
 
+    // The vertex quadrics (handed over in start_, or accumulate_quadrics()), their weights and the
+    // vertices' region summaries.
     void build_quadrics();
+    // Eq. (10) from the faces, with the border quadrics.
+    void accumulate_quadrics();
     // Repair, reference normals and quadrics: what run() and prepare() do first.
     void set_up();
     // Each face's unit normal when the collapse starts (zero for a degenerate face), indexed by

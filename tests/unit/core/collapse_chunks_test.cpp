@@ -134,12 +134,7 @@ TEST(CollapseChunks, LockedBordersDoNotMoveAndTheHoleStays)
     EXPECT_GT(report->collapse.chunks, 0U);
     EXPECT_EQ(testing::boundary_loop_count(mesh), 2U);
     EXPECT_EQ(testing::validity_problem(mesh), "");
-    const std::vector<Vec3d> border_after = testing::sorted_border_points(mesh);
-    ASSERT_EQ(border_after.size(), border_before.size());
-    for (std::size_t i = 0; i < border_before.size(); ++i)
-    {
-        EXPECT_LT((border_before[i] - border_after[i]).norm(), 1e-6);
-    }
+    EXPECT_EQ(testing::border_moved(border_before, mesh, 1e-6), "");
 }
 
 // The caller's locks inside the mesh (a line across it and a scatter of vertices), not on its
@@ -176,13 +171,12 @@ TEST(CollapseChunks, LockedVerticesInsideTheMeshDoNotMove)
     {
         kept.push_back(mesh.point(v));
     }
-    const auto by_coordinates = [](const Vec3d& a, const Vec3d& c)
-    { return std::lexicographical_compare(a.data(), a.data() + 3, c.data(), c.data() + 3); };
-    std::sort(kept.begin(), kept.end(), by_coordinates);
+    std::sort(kept.begin(), kept.end(), testing::by_coordinates);
     std::size_t missing = 0;
     for (const Vec3d& p : locked_points)
     {
-        missing += std::binary_search(kept.begin(), kept.end(), p, by_coordinates) ? 0U : 1U;
+        missing +=
+            std::binary_search(kept.begin(), kept.end(), p, testing::by_coordinates) ? 0U : 1U;
     }
     EXPECT_EQ(missing, 0U) << "of " << locked_points.size() << " locked vertices";
 }

@@ -173,12 +173,7 @@ TEST(Collapse, HolesStayAndLockedBorderDoesNotMove)
     ASSERT_TRUE(report.ok());
     EXPECT_EQ(testing::boundary_loop_count(mesh), 2U);
     EXPECT_EQ(testing::validity_problem(mesh), "");
-    const std::vector<Vec3d> border_after = testing::sorted_border_points(mesh);
-    ASSERT_EQ(border_after.size(), border_before.size());
-    for (std::size_t i = 0; i < border_before.size(); ++i)
-    {
-        EXPECT_LT((border_before[i] - border_after[i]).norm(), 1e-6);
-    }
+    EXPECT_EQ(testing::border_moved(border_before, mesh, 1e-6), "");
     EXPECT_LT(mesh.n_vertices(), border_before.size() + 40);
 }
 
