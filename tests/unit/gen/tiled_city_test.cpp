@@ -361,6 +361,67 @@ TEST(TiledCity, CoarseLevelIsTheSameSurface)
     }
 }
 
+// Every file below \p root (relative path -> bytes), and every folder (bytes empty, name + "/").
+std::map<std::string, std::string> folder_contents(const std::filesystem::path& root)
+{
+    std::map<std::string, std::string> contents;
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(root))
+    {
+        const std::string relative = std::filesystem::relative(entry.path(), root).string();
+        if (entry.is_directory())
+        {
+            contents[relative + "/"] = "";
+        }
+        else
+        {
+            contents[relative] = testing::read_text(entry.path());
+        }
+    }
+    return contents;
+}
+
+// An export is all or nothing: one that fails leaves the folder byte for byte as the last one
+// left it; one that succeeds leaves this city's tiles only (none of the earlier grid's tiles or
+// coarse levels) and keeps what is not an export file.
+TEST(TiledCity, AFailedExportLeavesTheFolderAsItWasAndASuccessfulOneOnlyItsOwnTiles)
+{
+    testing::TempDir dir;
+    TiledCitySpec first = small_city();
+    first.write_coarse_lod = true;
+    first.write_truth_json = false;
+    ASSERT_TRUE(write_tiled_city(first, dir.path()).ok());
+    testing::write_text(dir / "notes.txt", "kept by the user");
+    // truth.json cannot be put in place: its name is taken by a folder.
+    std::filesystem::create_directory(dir / "truth.json");
+    const auto before = folder_contents(dir.path());
+
+    TiledCitySpec second = small_city();
+    second.grid_offset_m = {20.0, 20.0};
+    second.seed = 12;
+    const auto failed = write_tiled_city(second, dir.path());
+    EXPECT_EQ(failed.status.code, Errc::io_error);
+    EXPECT_NE(failed.status.detail.find("truth.json"), std::string::npos) << failed.status.detail;
+    EXPECT_EQ(folder_contents(dir.path()), before);
+
+    std::filesystem::remove(dir / "truth.json");
+    const auto written = write_tiled_city(second, dir.path());
+    ASSERT_TRUE(written.ok()) << written.status.detail;
+    std::set<std::string> expected = {"metadata.xml", "footprints.geojson", "footprints.gpkg",
+                                      "truth.json", "notes.txt"};
+    for (const CityTileTruth& tile : written->tiles)
+    {
+        expected.insert(tile.mesh_path.parent_path().string() + "/");
+        expected.insert(tile.mesh_path.string());
+    }
+    std::set<std::string> found;
+    for (const auto& [relative, bytes] : folder_contents(dir.path()))
+    {
+        found.insert(relative);
+    }
+    EXPECT_EQ(found, expected);
+    EXPECT_EQ(testing::read_text(dir / "notes.txt"), "kept by the user");
+}
+
 TEST(TiledCity, BadSpecsAreRejectedBeforeAnythingIsWritten)
 {
     testing::TempDir dir;

@@ -1,12 +1,13 @@
 #include "city_output.h"
 
 #include <algorithm>
+#include <atomic>
 #include <charconv>
 #include <memory>
 #include <mutex>
-#include <system_error>
 
 #include <cpl_conv.h>
+#include <cpl_vsi.h>
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 #include <ogrsf_frmts.h>
@@ -132,9 +133,10 @@ std::string horizontal_crs(const std::string& crs, std::string& error)
     return text;
 }
 
-Status write_footprints(const std::vector<CityBuildingTruth>& buildings,
-                        const std::string& export_crs, const std::string& target_crs,
-                        const std::string& driver_name, const std::filesystem::path& path)
+Result<std::string> footprint_file(const std::vector<CityBuildingTruth>& buildings,
+                                   const std::string& export_crs, const std::string& target_crs,
+                                   const std::string& driver_name,
+                                   const std::filesystem::path& path)
 {
     register_gdal();
     const std::string where = path.string();
@@ -166,18 +168,18 @@ Status write_footprints(const std::vector<CityBuildingTruth>& buildings,
         }
     }
 
-    // A temporary name with the right extension (the GeoPackage driver wants .gpkg), renamed at
-    // the end, so a failure leaves no partial layer behind.
-    const std::filesystem::path temporary =
-        path.parent_path() / (path.stem().string() + ".partial" + path.extension().string());
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
+    // Written in GDAL's in-memory file system, so that the bytes join the export's batch of
+    // files (all or nothing) and nothing partial ever reaches the folder; a name of its own per
+    // call, with the extension the GeoPackage driver wants.
+    static std::atomic<unsigned long> calls{0};
+    const std::string temporary =
+        "/vsimem/citylod_gen_footprints_" + std::to_string(++calls) + path.extension().string();
     // A fixed timestamp in the GeoPackage tables keeps the file byte-identical between runs.
     CPLSetThreadLocalConfigOption("OGR_CURRENT_DATE", "2000-01-01T00:00:00.000Z");
     Status status = Status::success();
     {
         std::unique_ptr<GDALDataset, DatasetCloser> dataset(
-            driver->Create(temporary.string().c_str(), 0, 0, 0, GDT_Unknown, nullptr));
+            driver->Create(temporary.c_str(), 0, 0, 0, GDT_Unknown, nullptr));
         if (!dataset)
         {
             CPLSetThreadLocalConfigOption("OGR_CURRENT_DATE", nullptr);
@@ -259,19 +261,20 @@ Status write_footprints(const std::vector<CityBuildingTruth>& buildings,
         }
     }
     CPLSetThreadLocalConfigOption("OGR_CURRENT_DATE", nullptr);
+    vsi_l_offset length = 0;
+    GByte* data = VSIGetMemFileBuffer(temporary.c_str(), &length, TRUE);
     if (!status.ok())
     {
-        std::filesystem::remove(temporary, ignored);
+        VSIFree(data);
         return status;
     }
-    std::error_code renamed;
-    std::filesystem::rename(temporary, path, renamed);
-    if (renamed)
+    if (data == nullptr)
     {
-        std::filesystem::remove(temporary, ignored);
-        return Status::error(Errc::io_error, where + ": " + renamed.message());
+        return Status::error(Errc::io_error, where + ": GDAL wrote no file");
     }
-    return Status::success();
+    std::string bytes(reinterpret_cast<const char*>(data), static_cast<std::size_t>(length));
+    VSIFree(data);
+    return bytes;
 }
 
 }  // namespace citylod::gen::detail

@@ -25,10 +25,12 @@ namespace citylod::gen::detail
 // \p error set when GDAL cannot read \p crs.
 [[nodiscard]] std::string horizontal_crs(const std::string& crs, std::string& error);
 
-// Writes the buildings' footprints (export CRS) in \p target_crs with GDAL (driver "GeoJSON" or
-// "GPKG"), through a temporary file renamed into place.
-[[nodiscard]] Status write_footprints(const std::vector<CityBuildingTruth>& buildings,
-                                      const std::string& export_crs, const std::string& target_crs,
-                                      const std::string& driver, const std::filesystem::path& path);
+// The bytes of a footprint file for \p path: the buildings' footprints (export CRS) in
+// \p target_crs, written by GDAL's driver "GeoJSON" or "GPKG". Errors name \p path.
+[[nodiscard]] Result<std::string> footprint_file(const std::vector<CityBuildingTruth>& buildings,
+                                                 const std::string& export_crs,
+                                                 const std::string& target_crs,
+                                                 const std::string& driver,
+                                                 const std::filesystem::path& path);
 
 }  // namespace citylod::gen::detail

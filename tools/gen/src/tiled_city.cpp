@@ -299,39 +299,65 @@ std::uint64_t tile_seed(std::uint64_t seed, long i, long j)
     return mix.next();
 }
 
-// Removes the tile folders an earlier export left, so the folder holds this city only.
-void remove_old_tiles(const std::filesystem::path& root)
+// The files of one export, written all or nothing (StagedFiles); it remembers the tile files so
+// that what an earlier export left in the tile folders can go once this one is in place.
+class ExportFiles
 {
-    std::error_code error;
-    if (!std::filesystem::is_directory(root, error))
+public:
+    Status write(const std::filesystem::path& path, std::string_view bytes)
     {
-        return;
-    }
-    std::vector<std::filesystem::path> old;
-    for (const auto& entry : std::filesystem::directory_iterator(root, error))
-    {
-        const std::string name = entry.path().filename().string();
-        if (entry.is_directory() && name.rfind("Tile_", 0) == 0)
+        if (const Status made = batch_.create_folders(path.parent_path()); !made)
         {
-            old.push_back(entry.path());
+            return made;
         }
+        written_.insert(path);
+        return batch_.write(path, bytes);
     }
-    for (const auto& path : old)
-    {
-        std::filesystem::remove_all(path, error);
-    }
-}
 
-Status write_text(const std::filesystem::path& path, const std::string& text)
-{
-    std::error_code error;
-    std::filesystem::create_directories(path.parent_path(), error);
-    if (error)
+    // Renames the files into place, then removes the tile folders (Tile_*) under \p tile_root and
+    // the files in them that this export did not write, so the folder holds this city's tiles only.
+    Status commit(const std::filesystem::path& tile_root)
     {
-        return Status::error(Errc::io_error, path.parent_path().string() + ": " + error.message());
+        if (const Status committed = batch_.commit(); !committed)
+        {
+            return committed;
+        }
+        std::error_code error;
+        std::vector<std::filesystem::path> stale;
+        for (const auto& tile : std::filesystem::directory_iterator(tile_root, error))
+        {
+            if (!tile.is_directory() || tile.path().filename().string().rfind("Tile_", 0) != 0)
+            {
+                continue;
+            }
+            std::size_t kept = 0;
+            for (const auto& entry : std::filesystem::directory_iterator(tile.path(), error))
+            {
+                if (written_.count(entry.path()) == 0)
+                {
+                    stale.push_back(entry.path());
+                }
+                else
+                {
+                    ++kept;
+                }
+            }
+            if (kept == 0)
+            {
+                stale.push_back(tile.path());
+            }
+        }
+        for (const auto& path : stale)
+        {
+            std::filesystem::remove_all(path, error);
+        }
+        return Status::success();
     }
-    return write_file_atomic(path, text);
-}
+
+private:
+    StagedFiles batch_;
+    std::set<std::filesystem::path> written_;
+};
 
 }  // namespace
 
@@ -590,7 +616,7 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
     std::vector<std::set<std::string>> building_tiles(count);
 
     const std::filesystem::path tile_root = spec.data_folder ? out_dir / "Data" : out_dir;
-    remove_old_tiles(tile_root);
+    ExportFiles files;
     Soup coarse;
     std::map<std::pair<long, long>, std::vector<std::size_t>> coarse_faces;
     if (spec.write_coarse_lod)
@@ -640,8 +666,8 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
         const std::string comment = "citylod gen: tile " + tile.name +
                                     ", coordinates relative to <SRSOrigin> of metadata.xml";
         if (const Status written =
-                write_text(out_dir / relative,
-                           detail::obj_text(mesh.points, mesh.faces, spec.obj_decimals, comment));
+                files.write(out_dir / relative,
+                            detail::obj_text(mesh.points, mesh.faces, spec.obj_decimals, comment));
             !written)
         {
             return written;
@@ -657,8 +683,8 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
                 const std::filesystem::path path =
                     out_dir / relative.parent_path() / (tile.name + "_L16.obj");
                 if (const Status written =
-                        write_text(path, detail::obj_text(lod.points, lod.faces, spec.obj_decimals,
-                                                          comment + ", coarse level"));
+                        files.write(path, detail::obj_text(lod.points, lod.faces, spec.obj_decimals,
+                                                           comment + ", coarse level"));
                     !written)
                 {
                     return written;
@@ -674,20 +700,23 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
     (void)dense_faces;
 
     truth.metadata_xml = "metadata.xml";
-    if (const Status written =
-            write_text(out_dir / truth.metadata_xml, detail::metadata_xml(spec.crs, layout.origin));
+    if (const Status written = files.write(out_dir / truth.metadata_xml,
+                                           detail::metadata_xml(spec.crs, layout.origin));
         !written)
     {
         return written;
     }
     const std::string footprint_crs = truth.footprint_crs;
+    const auto write_footprints = [&](const std::string& name, const std::string& driver)
+    {
+        const std::filesystem::path path = out_dir / name;
+        auto bytes = detail::footprint_file(truth.buildings, spec.crs, footprint_crs, driver, path);
+        return bytes ? files.write(path, *bytes) : bytes.status;
+    };
     if (spec.write_geojson)
     {
         truth.footprints_geojson = "footprints.geojson";
-        if (const Status written =
-                detail::write_footprints(truth.buildings, spec.crs, footprint_crs, "GeoJSON",
-                                         out_dir / truth.footprints_geojson);
-            !written)
+        if (const Status written = write_footprints(truth.footprints_geojson, "GeoJSON"); !written)
         {
             return written;
         }
@@ -695,9 +724,7 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
     if (spec.write_geopackage)
     {
         truth.footprints_gpkg = "footprints.gpkg";
-        if (const Status written = detail::write_footprints(
-                truth.buildings, spec.crs, footprint_crs, "GPKG", out_dir / truth.footprints_gpkg);
-            !written)
+        if (const Status written = write_footprints(truth.footprints_gpkg, "GPKG"); !written)
         {
             return written;
         }
@@ -742,7 +769,7 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
                 const std::string& id = truth.buildings[b].id;
                 const std::filesystem::path path =
                     out_dir / "truth" / (id + (clean ? "_clean.obj" : "_noisy.obj"));
-                if (const Status written = write_text(
+                if (const Status written = files.write(
                         path, detail::obj_text(mesh.points, mesh.faces, -1,
                                                "citylod gen: building " + id +
                                                    (clean ? ", clean truth" : ", as exported") +
@@ -756,11 +783,15 @@ Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
     }
     if (spec.write_truth_json)
     {
-        if (const Status written = write_text(out_dir / "truth.json", truth_to_json(truth));
+        if (const Status written = files.write(out_dir / "truth.json", truth_to_json(truth));
             !written)
         {
             return written;
         }
+    }
+    if (const Status committed = files.commit(tile_root); !committed)
+    {
+        return committed;
     }
     return truth;
 }
