@@ -4,7 +4,8 @@
 #
 # Each target starts from its seed corpus (fuzz/corpus/<target>/, read only) plus what earlier runs
 # found (BUILD_DIR/fuzz-work/<target>/, grown in place). It runs in libFuzzer's fork mode, so that
-# it goes on after a failure; every failing input lands in BUILD_DIR/fuzz-artifacts/<target>/ and is
+# it goes on after a failure, with FUZZ_JOBS worker processes (default: every core; a target is one
+# thread, so one worker would leave the other cores idle for the whole run); every failing input lands in BUILD_DIR/fuzz-artifacts/<target>/ and is
 # replayed to classify it. A failure listed in fuzz/known_failures.txt (a bug being fixed elsewhere)
 # is reported; anything else (a new invariant violation, an ASan/UBSan report, a timeout, running
 # out of memory, a leak, a regression fixture failing again) makes the script exit non-zero.
@@ -50,6 +51,7 @@ known_failure() {
     return 1
 }
 
+jobs=${FUZZ_JOBS:-$(nproc)}
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:suppressions=$PWD/tests/sanitizers/ubsan.supp}
 failed=()
@@ -64,7 +66,7 @@ for target in "${targets[@]}"; do
     work="$build/fuzz-work/$target"
     artifacts="$build/fuzz-artifacts/$target"
     mkdir -p "$work" "$artifacts"
-    options=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1
+    options=(-fork="$jobs" -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1
              -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$artifacts/")
     [ "$target" = fuzz_pipeline ] && options+=(-max_len=8192) || options+=(-max_len=16384)
     dictionary=$(dictionary_for "$target")
@@ -123,4 +125,4 @@ if [ ${#failed[@]} -gt 0 ]; then
     echo "fuzz: failed: ${failed[*]} (inputs in $build/fuzz-artifacts/)" >&2
     exit 1
 fi
-echo "fuzz: all ${#targets[@]} targets ran ${seconds} s each without a new problem"
+echo "fuzz: all ${#targets[@]} targets ran ${seconds} s each on $jobs workers without a new problem"

@@ -10,6 +10,7 @@ set(citylod_slow_tests
     Shapes/SimplifyShapes.OutputIsValidAndCloseToTheTruth/block
     SimplifyBlock.TwiceThePlanesKeepsEveryPlaneAndTheGroundCorners
     SimplifyBlock.AtTwentyPercentNoiseTheDefaultTargetKeepsEveryPlane
+    SimplifyTower.AnExplicitTargetIsReachedWithBothPlanes
     SimplifyTower.AnExplicitTargetIsReachedWithBothPlanesUnderNoise
     Files/RealCityJson.DensifiedBuildingsLieOnTheirTruthPlanes/zurich
     FilterGable.WithoutBetaTheRidgeIsRounded
@@ -24,4 +25,11 @@ set(citylod_slow_test_patterns
     "OutputTurnsNoFaceOverBeyondTheKnownFolds"
     # The chunk path on every shape, 18 s under the sanitizers; CollapseChunks.Locked* and
     # CollapseChunks.Progress* run it there.
-    "CollapseChunksOnShapes")
+    "CollapseChunksOnShapes"
+    # Seed sweeps: the sanitizers would see the same code with other noise. They keep the first
+    # seed of every shape and noise level (with the next pattern, 114 s of sanitizer test time
+    # before, 36 s kept).
+    "SegmentDormerSeeds[.]EveryTruePlaneWithinOneDegree/noise[0-9]+_seed([2-9]|10)$"
+    "StagesOnSyntheticShapes[.]EveryStageKeepsAValidMesh/.*_seed7$"
+    # A geometric bound on the segmentation FindsEveryTruePlaneOnce runs on the same buildings.
+    "SegmentPlanar[.]SmallPlanesAreNoiseLimitedWithoutRegularization/")

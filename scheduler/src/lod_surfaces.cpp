@@ -14,7 +14,7 @@ namespace citylod::scheduler::detail
 namespace
 {
 
-using Json = nlohmann::ordered_json;
+using OrderedJson = nlohmann::ordered_json;
 
 constexpr const char* kFormat = "citylod-surfaces";
 
@@ -23,12 +23,12 @@ constexpr const char* kFormat = "citylod-surfaces";
 Status write_lod_surfaces(const std::filesystem::path& path, std::span<const Mesh* const> meshes,
                           std::span<const std::span<const std::int32_t>> regions)
 {
-    Json lods = Json::array();
+    OrderedJson lods = OrderedJson::array();
     for (std::size_t k = 0; k < meshes.size(); ++k)
     {
         const Mesh& mesh = *meshes[k];
         const Vec3d origin = mesh_origin(mesh);
-        Json points = Json::array();
+        OrderedJson points = OrderedJson::array();
         for (const auto v : mesh.vertices())
         {
             const Vec3d p = mesh.point(v) + origin;
@@ -38,7 +38,7 @@ Status write_lod_surfaces(const std::filesystem::path& path, std::span<const Mes
                 points.push_back(p[axis] == 0.0 ? 0.0 : p[axis]);
             }
         }
-        Json faces = Json::array();
+        OrderedJson faces = OrderedJson::array();
         for (const auto f : mesh.faces())
         {
             for (const auto v : mesh.fv_range(f))
@@ -46,7 +46,7 @@ Status write_lod_surfaces(const std::filesystem::path& path, std::span<const Mes
                 faces.push_back(v.idx());
             }
         }
-        Json region = Json::array();
+        OrderedJson region = OrderedJson::array();
         if (k < regions.size() && regions[k].size() == mesh.n_faces())
         {
             for (const std::int32_t r : regions[k])
@@ -58,19 +58,20 @@ Status write_lod_surfaces(const std::filesystem::path& path, std::span<const Mes
                         {"faces", std::move(faces)},
                         {"regions", std::move(region)}});
     }
-    const Json document = {{"format", kFormat}, {"format_version", 1}, {"lods", std::move(lods)}};
+    const OrderedJson document = {
+        {"format", kFormat}, {"format_version", 1}, {"lods", std::move(lods)}};
     return write_file_atomic(path, document.dump() + "\n");
 }
 
 Result<std::vector<LodSurfaces>> read_lod_surfaces(const std::filesystem::path& path,
                                                    const Vec3d& origin)
 {
-    Result<Json> read = detail::read_format_file<Json>(path, kFormat);
+    Result<OrderedJson> read = detail::read_format_file<OrderedJson>(path, kFormat);
     if (!read)
     {
         return read.status;
     }
-    const Json& document = *read;
+    const OrderedJson& document = *read;
     if (!document.contains("lods") || !document["lods"].is_array())
     {
         return detail::format_error(path, "/lods", "missing or not an array");
@@ -78,7 +79,7 @@ Result<std::vector<LodSurfaces>> read_lod_surfaces(const std::filesystem::path& 
     std::vector<LodSurfaces> lods;
     for (std::size_t k = 0; k < document["lods"].size(); ++k)
     {
-        const Json& lod = document["lods"][k];
+        const OrderedJson& lod = document["lods"][k];
         const std::string where = "/lods/" + std::to_string(k);
         if (!lod.is_object() || !lod.contains("points") || !lod["points"].is_array() ||
             !lod.contains("faces") || !lod["faces"].is_array() || !lod.contains("regions") ||
@@ -86,9 +87,9 @@ Result<std::vector<LodSurfaces>> read_lod_surfaces(const std::filesystem::path& 
         {
             return detail::format_error(path, where, "needs the arrays points, faces and regions");
         }
-        const Json& points = lod["points"];
-        const Json& faces = lod["faces"];
-        const Json& regions = lod["regions"];
+        const OrderedJson& points = lod["points"];
+        const OrderedJson& faces = lod["faces"];
+        const OrderedJson& regions = lod["regions"];
         if (points.size() % 3 != 0 || faces.size() % 3 != 0 ||
             (!regions.empty() && regions.size() != faces.size() / 3))
         {
@@ -102,7 +103,7 @@ Result<std::vector<LodSurfaces>> read_lod_surfaces(const std::filesystem::path& 
             Vec3d p;
             for (std::size_t axis = 0; axis < 3; ++axis)
             {
-                const Json& value = points[3 * i + axis];
+                const OrderedJson& value = points[3 * i + axis];
                 if (!value.is_number())
                 {
                     return detail::format_error(
@@ -117,7 +118,7 @@ Result<std::vector<LodSurfaces>> read_lod_surfaces(const std::filesystem::path& 
             std::array<VertexHandle, 3> corners;
             for (std::size_t c = 0; c < 3; ++c)
             {
-                const Json& value = faces[3 * f + c];
+                const OrderedJson& value = faces[3 * f + c];
                 if (!value.is_number_unsigned() || value.get<std::size_t>() >= vertex_count)
                 {
                     return detail::format_error(path, where + "/faces/" + std::to_string(3 * f + c),

@@ -19,7 +19,7 @@ namespace citylod::scheduler
 namespace
 {
 
-using Json = nlohmann::ordered_json;
+using OrderedJson = nlohmann::ordered_json;
 using Point3 = std::array<double, 3>;
 
 struct Box
@@ -51,9 +51,9 @@ struct Box
     }
     // 3D Tiles box: centre and three half-axes. A flat side gets a half-axis of 5 mm so the box
     // never degenerates (viewers invert it).
-    [[nodiscard]] Json json() const
+    [[nodiscard]] OrderedJson json() const
     {
-        Json box = Json::array();
+        OrderedJson box = OrderedJson::array();
         for (std::size_t axis = 0; axis < 3; ++axis)
         {
             box.push_back(0.5 * (low[axis] + high[axis]));
@@ -65,7 +65,7 @@ struct Box
                 box.push_back(k == axis ? std::max(0.5 * (high[axis] - low[axis]), 0.005) : 0.0);
             }
         }
-        return Json{{"box", std::move(box)}};
+        return OrderedJson{{"box", std::move(box)}};
     }
 };
 
@@ -220,9 +220,9 @@ std::vector<double> lod_errors(const BuildingOutput& building)
     return errors;
 }
 
-Json matrix_json(const std::array<double, 16>& m)
+OrderedJson matrix_json(const std::array<double, 16>& m)
 {
-    return Json(m);
+    return OrderedJson(m);
 }
 
 class FileCleanup
@@ -316,7 +316,7 @@ Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
 
     FileCleanup cleanup(dir);
     std::unordered_set<std::string> names;
-    Json children = Json::array();
+    OrderedJson children = OrderedJson::array();
     Box city;
     double root_error = 0.0;
     for (std::size_t b = 0; b < buildings.size(); ++b)
@@ -401,17 +401,17 @@ Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
 
         // Chain coarse -> fine: the coarsest LOD is the building's top tile, each tile's single
         // child is the next finer LOD (REPLACE).
-        Json tile;
+        OrderedJson tile;
         for (std::size_t k = 0; k < building.lods.size(); ++k)
         {
-            Json next;
+            OrderedJson next;
             next["boundingVolume"] = building_box.json();
             next["geometricError"] = errors[k];
             next["refine"] = "REPLACE";
             next["content"] = {{"uri", files[k]}};
             if (k > 0)
             {
-                next["children"] = Json::array({std::move(tile)});
+                next["children"] = OrderedJson::array({std::move(tile)});
             }
             tile = std::move(next);
         }
@@ -419,7 +419,7 @@ Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
         translation[12] = anchor[0];
         translation[13] = anchor[1];
         translation[14] = anchor[2];
-        Json top;
+        OrderedJson top;
         top["transform"] = matrix_json(translation);
         for (auto& [key, value] : tile.items())
         {
@@ -438,7 +438,7 @@ Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
         root_error = std::max({root_error, building_box.diagonal(), errors.back()});
     }
 
-    Json root;
+    OrderedJson root;
     const bool georeferenced = static_cast<bool>(options.to_wgs84);
     if (georeferenced)
     {
@@ -449,7 +449,7 @@ Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
     root["refine"] = "REPLACE";
     root["children"] = std::move(children);
 
-    Json tileset;
+    OrderedJson tileset;
     tileset["asset"] = {{"version", "1.1"}, {"generator", "citylod"}};
     if (georeferenced)
     {
@@ -467,7 +467,7 @@ Result<Tiles3dReport> write_3dtiles(const std::filesystem::path& dir,
     tileset["geometricError"] = root_error;
     tileset["root"] = std::move(root);
     status = write_file_atomic(dir / "tileset.json",
-                               tileset.dump(1, ' ', false, Json::error_handler_t::replace));
+                               tileset.dump(1, ' ', false, OrderedJson::error_handler_t::replace));
     if (!status.ok())
     {
         return status;

@@ -24,7 +24,7 @@ namespace citylod::scheduler
 namespace
 {
 
-using Json = nlohmann::ordered_json;
+using OrderedJson = nlohmann::ordered_json;
 using IntVertex = std::array<std::int64_t, 3>;
 
 struct IntVertexHash
@@ -103,19 +103,19 @@ Status check_options(const CityJsonOptions& options)
     return detail::check_surface_params(options.surfaces);
 }
 
-std::string dump(const Json& json)
+std::string dump(const OrderedJson& json)
 {
-    return json.dump(-1, ' ', false, Json::error_handler_t::replace);
+    return json.dump(-1, ' ', false, OrderedJson::error_handler_t::replace);
 }
 
-Json header_json(const tiler::GeoReference& georef, const CityJsonTransform& transform,
-                 const CityJsonOptions& options, const std::array<double, 6>* extent)
+OrderedJson header_json(const tiler::GeoReference& georef, const CityJsonTransform& transform,
+                        const CityJsonOptions& options, const std::array<double, 6>* extent)
 {
-    Json header;
+    OrderedJson header;
     header["type"] = "CityJSON";
     header["version"] = "2.0";
     header["transform"] = {{"scale", transform.scale}, {"translate", transform.translate}};
-    Json metadata = Json::object();
+    OrderedJson metadata = OrderedJson::object();
     const std::string crs = reference_system_uri(georef);
     if (!crs.empty())
     {
@@ -133,14 +133,14 @@ Json header_json(const tiler::GeoReference& georef, const CityJsonTransform& tra
     {
         header["metadata"] = std::move(metadata);
     }
-    header["CityObjects"] = Json::object();
-    header["vertices"] = Json::array();
+    header["CityObjects"] = OrderedJson::object();
+    header["vertices"] = OrderedJson::array();
     return header;
 }
 
 struct Feature
 {
-    Json object;  // the CityObject
+    OrderedJson object;  // the CityObject
     std::vector<IntVertex> vertices;
 };
 
@@ -150,7 +150,7 @@ Result<Feature> build_feature(const BuildingOutput& building, const tiler::GeoRe
 {
     Feature feature;
     VertexPool pool;
-    Json geometries = Json::array();
+    OrderedJson geometries = OrderedJson::array();
     for (const CityJsonLod& wanted : effective_lods(options))
     {
         const auto count = static_cast<int>(building.lods.size());
@@ -197,13 +197,13 @@ Result<Feature> build_feature(const BuildingOutput& building, const tiler::GeoRe
             vertex_index[static_cast<std::size_t>(vertex.idx())] = pool.index(q);
         }
 
-        Json boundaries = Json::array();
-        Json values = Json::array();
-        Json surface_types = Json::array();
+        OrderedJson boundaries = OrderedJson::array();
+        OrderedJson values = OrderedJson::array();
+        OrderedJson surface_types = OrderedJson::array();
         std::array<int, 4> surface_slot{-1, -1, -1, -1};
         for (const detail::OutputPolygon& polygon : surfaces.polygons)
         {
-            Json rings = Json::array();
+            OrderedJson rings = OrderedJson::array();
             bool outer_lost = false;
             for (std::size_t r = 0; r < polygon.rings.size(); ++r)
             {
@@ -261,15 +261,15 @@ Result<Feature> build_feature(const BuildingOutput& building, const tiler::GeoRe
                                  what + ": no surface is left after quantisation to " +
                                      std::to_string(transform.scale[0]) + " m");
         }
-        Json geometry;
+        OrderedJson geometry;
         const bool solid = options.solids && surfaces.closed;
         geometry["type"] = solid ? "Solid" : "MultiSurface";
         geometry["lod"] = wanted.label;
         if (solid)
         {
-            geometry["boundaries"] = Json::array({std::move(boundaries)});
+            geometry["boundaries"] = OrderedJson::array({std::move(boundaries)});
             geometry["semantics"] = {{"surfaces", std::move(surface_types)},
-                                     {"values", Json::array({std::move(values)})}};
+                                     {"values", OrderedJson::array({std::move(values)})}};
             ++report.solids;
         }
         else
@@ -285,7 +285,7 @@ Result<Feature> build_feature(const BuildingOutput& building, const tiler::GeoRe
     feature.object["type"] = "Building";
     if (!building.attributes.empty())
     {
-        Json attributes = Json::object();
+        OrderedJson attributes = OrderedJson::object();
         for (const auto& [name, value] : building.attributes)
         {
             attributes[name] = value;
@@ -298,12 +298,12 @@ Result<Feature> build_feature(const BuildingOutput& building, const tiler::GeoRe
     return feature;
 }
 
-Json feature_json(const std::string& id, Feature feature)
+OrderedJson feature_json(const std::string& id, Feature feature)
 {
-    Json line;
+    OrderedJson line;
     line["type"] = "CityJSONFeature";
     line["id"] = id;
-    line["CityObjects"] = Json::object();
+    line["CityObjects"] = OrderedJson::object();
     line["CityObjects"][id] = std::move(feature.object);
     line["vertices"] = std::move(feature.vertices);
     return line;
@@ -414,11 +414,11 @@ Result<std::optional<std::array<double, 6>>> cityjson_extent(const BuildingSourc
     return extent;
 }
 
-void remap_indices(Json& node, const std::vector<std::uint32_t>& map)
+void remap_indices(OrderedJson& node, const std::vector<std::uint32_t>& map)
 {
     if (node.is_array())
     {
-        for (Json& child : node)
+        for (OrderedJson& child : node)
         {
             remap_indices(child, map);
         }
@@ -437,7 +437,7 @@ class FeatureMerger
 public:
     //! Remaps \p feature's vertices into the shared ones and appends its CityObjects to \p objects
     //! ("id":{...}, comma-separated across calls).
-    [[nodiscard]] Status add(Json& feature, const std::string& where, std::string& objects)
+    [[nodiscard]] Status add(OrderedJson& feature, const std::string& where, std::string& objects)
     {
         if (!feature.is_object() || feature.value("type", "") != "CityJSONFeature" ||
             !feature.contains("CityObjects") || !feature["CityObjects"].is_object() ||
@@ -448,7 +448,7 @@ public:
         }
         std::vector<std::uint32_t> map;
         map.reserve(feature["vertices"].size());
-        for (const Json& vertex : feature["vertices"])
+        for (const OrderedJson& vertex : feature["vertices"])
         {
             if (!vertex.is_array() || vertex.size() != 3 || !vertex[0].is_number_integer() ||
                 !vertex[1].is_number_integer() || !vertex[2].is_number_integer())
@@ -468,7 +468,7 @@ public:
             }
             if (object.contains("geometry"))
             {
-                for (Json& geometry : object["geometry"])
+                for (OrderedJson& geometry : object["geometry"])
                 {
                     if (!geometry.contains("boundaries"))
                     {
@@ -476,11 +476,11 @@ public:
                     }
                     const std::size_t count = map.size();
                     bool in_range = true;
-                    const auto check = [&](const auto& self, const Json& node) -> void
+                    const auto check = [&](const auto& self, const OrderedJson& node) -> void
                     {
                         if (node.is_array())
                         {
-                            for (const Json& child : node)
+                            for (const OrderedJson& child : node)
                             {
                                 self(self, child);
                             }
@@ -504,7 +504,7 @@ public:
                 objects.push_back(',');
             }
             first_object_ = false;
-            objects += dump(Json(id));
+            objects += dump(OrderedJson(id));
             objects.push_back(':');
             objects += dump(object);
         }
@@ -521,9 +521,9 @@ private:
 
 // The text up to the first CityObject: \p header without its CityObjects and vertices, with the
 // extent when there is one.
-std::string cityjson_head_text(Json header, const std::array<double, 6>* extent)
+std::string cityjson_head_text(OrderedJson header, const std::array<double, 6>* extent)
 {
-    Json head = Json::object();
+    OrderedJson head = OrderedJson::object();
     for (auto& [key, value] : header.items())
     {
         if (key == "CityObjects" || key == "vertices")
@@ -563,7 +563,7 @@ void append_vertex_text(std::string& text, const std::vector<IntVertex>& vertice
 
 // Merges features made with one transform (the lines of write_cityjson_from_features): their
 // extent is known only once every vertex is in.
-Result<std::string> merge_features(Json header, std::vector<Json> features)
+Result<std::string> merge_features(OrderedJson header, std::vector<OrderedJson> features)
 {
     FeatureMerger merger;
     std::string objects;
@@ -604,9 +604,9 @@ Result<std::string> merge_features(Json header, std::vector<Json> features)
     return text;
 }
 
-Result<Json> parse_line(std::string_view text, const std::string& where)
+Result<OrderedJson> parse_line(std::string_view text, const std::string& where)
 {
-    Json json = Json::parse(text, nullptr, false);
+    OrderedJson json = OrderedJson::parse(text, nullptr, false);
     if (json.is_discarded())
     {
         return Status::error(Errc::parse_error, where + ": not valid JSON");
@@ -615,9 +615,10 @@ Result<Json> parse_line(std::string_view text, const std::string& where)
 }
 
 // One building of \p buildings loaded, checked and encoded as a CityJSONFeature object.
-Result<Json> load_feature(const BuildingSource& buildings, std::size_t index,
-                          const tiler::GeoReference& georef, const CityJsonTransform& transform,
-                          const CityJsonOptions& options, CityJsonReport& report)
+Result<OrderedJson> load_feature(const BuildingSource& buildings, std::size_t index,
+                                 const tiler::GeoReference& georef,
+                                 const CityJsonTransform& transform, const CityJsonOptions& options,
+                                 CityJsonReport& report)
 {
     Result<std::shared_ptr<const BuildingOutput>> building = buildings.load(index);
     if (!building)
@@ -653,7 +654,7 @@ void add_feature_counts(CityJsonReport& into, const CityJsonReport& from)
 
 struct LoadedFeature
 {
-    Json feature;
+    OrderedJson feature;
     CityJsonReport counts;
 };
 
@@ -662,7 +663,7 @@ struct LoadedFeature
 Status for_each_feature(const BuildingSource& buildings, const tiler::GeoReference& georef,
                         const CityJsonTransform& transform, const CityJsonOptions& options,
                         CityJsonReport& report,
-                        const std::function<Status(std::size_t, Json&)>& take)
+                        const std::function<Status(std::size_t, OrderedJson&)>& take)
 {
     // Two per thread: a thread that finishes a building finds the next one made.
     return tiler::make_in_parallel_take_in_order<Result<LoadedFeature>>(
@@ -670,7 +671,7 @@ Status for_each_feature(const BuildingSource& buildings, const tiler::GeoReferen
         [&](std::size_t b) -> Result<LoadedFeature>
         {
             LoadedFeature loaded;
-            Result<Json> feature =
+            Result<OrderedJson> feature =
                 load_feature(buildings, b, georef, transform, options, loaded.counts);
             if (!feature)
             {
@@ -778,7 +779,7 @@ Status write_cityjson_from_features(const std::filesystem::path& path, std::stri
                                     std::span<const std::string> features)
 {
     const std::string name = path.string();
-    Result<Json> parsed_header = parse_line(header, name + ": header");
+    Result<OrderedJson> parsed_header = parse_line(header, name + ": header");
     if (!parsed_header.ok())
     {
         return parsed_header.status;
@@ -789,11 +790,11 @@ Status write_cityjson_from_features(const std::filesystem::path& path, std::stri
         return Status::error(Errc::parse_error,
                              name + ": header: not a CityJSON object with a transform");
     }
-    std::vector<Json> parsed;
+    std::vector<OrderedJson> parsed;
     parsed.reserve(features.size());
     for (std::size_t f = 0; f < features.size(); ++f)
     {
-        Result<Json> line =
+        Result<OrderedJson> line =
             parse_line(features[f], name + ": feature line " + std::to_string(f + 2));
         if (!line.ok())
         {
@@ -848,7 +849,7 @@ Result<CityJsonReport> write_cityjson(const std::filesystem::path& path,
     if (status.ok())
     {
         status = for_each_feature(buildings, georef, *transform, options, report,
-                                  [&](std::size_t b, Json& feature)
+                                  [&](std::size_t b, OrderedJson& feature)
                                   {
                                       objects.clear();
                                       Status merged = merger.add(
@@ -916,7 +917,7 @@ Result<CityJsonReport> write_cityjson_seq(const std::filesystem::path& path,
     if (status.ok())
     {
         status = for_each_feature(buildings, georef, *transform, options, report,
-                                  [&](std::size_t, Json& feature)
+                                  [&](std::size_t, OrderedJson& feature)
                                   {
                                       report.vertices += feature["vertices"].size();
                                       return file.append(dump(feature) + "\n");

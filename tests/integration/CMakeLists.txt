@@ -7,9 +7,6 @@ target_compile_definitions(integration_tests PRIVATE CITYLOD_EXE="$<TARGET_FILE:
 add_dependencies(integration_tests citylod)
 citylod_set_warnings(integration_tests)
 target_precompile_headers(integration_tests PRIVATE <gtest/gtest.h> <nlohmann/json.hpp>)
-# Off while some CLI test files still repeat same-name helpers at namespace scope (read_json,
-# kSource, kCity, kSample, run_flags); the others share theirs through tests/support.
-set_target_properties(integration_tests PROPERTIES UNITY_BUILD OFF)
 citylod_discover_tests(integration_tests "integration;cli" 600)
 
 # The exported package works for a downstream project.

@@ -33,8 +33,8 @@ using testing::read_text;
 using testing::run_command;
 using testing::TempDir;
 
-const std::filesystem::path kSource = CITYLOD_SOURCE_DIR;
-const std::filesystem::path& kCity = testing::kSampleCity;
+using testing::kSampleCity;
+using testing::kSourceDir;
 
 using Point = std::array<double, 3>;
 
@@ -106,9 +106,7 @@ Micrometres micrometres(const Point& p)
 
 std::string run_flags(const std::filesystem::path& out, int threads)
 {
-    return "run --input " + quoted(kCity) + " --footprints " + quoted(kCity / "footprints.gpkg") +
-           " --out " + quoted(out) + " --formats obj,ply --progress none --threads " +
-           std::to_string(threads);
+    return testing::sample_city_run_flags(out, threads, "obj,ply");
 }
 
 // The files of the whole-run mesh (relative path -> bytes).
@@ -132,15 +130,15 @@ protected:
     static void SetUpTestSuite()
     {
         scratch_ = new TempDir;
-        if (!std::filesystem::exists(kCity / "footprints.gpkg"))
+        if (!std::filesystem::exists(kSampleCity / "footprints.gpkg"))
         {
             return;
         }
         const auto one = run_command(run_flags(*scratch_ / "one", 1) + " --city-mesh", *scratch_);
         const auto two = run_command(run_flags(*scratch_ / "two", 2) + " --city-mesh", *scratch_);
         const auto off = run_command(run_flags(*scratch_ / "off", 2), *scratch_);
-        const auto split = run_command("split --input " + quoted(kCity) + " --footprints " +
-                                           quoted(kCity / "footprints.gpkg") + " --out " +
+        const auto split = run_command("split --input " + quoted(kSampleCity) + " --footprints " +
+                                           quoted(kSampleCity / "footprints.gpkg") + " --out " +
                                            quoted(*scratch_ / "split"),
                                        *scratch_);
         exits_ = {one.exit_code, two.exit_code, off.exit_code, split.exit_code};
@@ -153,8 +151,8 @@ protected:
     }
     void SetUp() override
     {
-        ASSERT_TRUE(std::filesystem::exists(kCity / "footprints.gpkg"))
-            << "the sample city is part of the repository: " << kCity;
+        ASSERT_TRUE(std::filesystem::exists(kSampleCity / "footprints.gpkg"))
+            << "the sample city is part of the repository: " << kSampleCity;
         ASSERT_EQ(exits_, (std::array<int, 4>{0, 0, 0, 0})) << errors_;
         manifest_ = read_json(out() / "manifest.json");
         ASSERT_EQ(manifest_["tiles"].size(), 4U);
@@ -178,7 +176,7 @@ std::string SampleCityMesh::errors_;
 // The input tile's x/y extent in the run CRS (tile files are relative to the CRS origin).
 std::array<double, 4> input_extent(const std::string& tile, const json& crs_origin)
 {
-    const ObjFile input = read_obj(kCity / tile / (tile + ".obj"));
+    const ObjFile input = read_obj(kSampleCity / tile / (tile + ".obj"));
     std::array<double, 4> box{1e300, 1e300, -1e300, -1e300};
     for (const Point& p : input.points)
     {
@@ -385,7 +383,7 @@ TEST_F(SampleCityMesh, WholeRunMeshIsTheUnionOfTheTileMeshesInOneFrame)
             EXPECT_EQ(read->report.input_faces, faces) << file;
         }
     }
-    const auto check = testing::validate_with_json_schema(kSource / "docs/manifest.schema.json",
+    const auto check = testing::validate_with_json_schema(kSourceDir / "docs/manifest.schema.json",
                                                           {out() / "manifest.json"});
     if (check.available)
     {

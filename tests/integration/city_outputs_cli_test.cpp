@@ -26,15 +26,14 @@ using testing::read_text;
 using testing::run_command;
 using testing::TempDir;
 
-const std::filesystem::path kSource = CITYLOD_SOURCE_DIR;
-const std::filesystem::path kSchemas = kSource / "tests/data/schemas";
-const std::filesystem::path& kCity = testing::kSampleCity;
+using testing::kSampleCity;
+using testing::kSourceDir;
 
-std::string run_flags(const std::filesystem::path& out, int threads)
+const std::filesystem::path kSchemas = kSourceDir / "tests/data/schemas";
+
+std::string every_format_run_flags(const std::filesystem::path& out, int threads)
 {
-    return "run --input " + quoted(kCity) + " --footprints " + quoted(kCity / "footprints.gpkg") +
-           " --out " + quoted(out) + " --formats obj,ply,glb,cityjson,cityjsonseq,3dtiles" +
-           " --progress none --threads " + std::to_string(threads);
+    return testing::sample_city_run_flags(out, threads, "obj,ply,glb,cityjson,cityjsonseq,3dtiles");
 }
 
 // Every file below \p folder that does not hold timings (relative path -> bytes).
@@ -75,11 +74,11 @@ protected:
     static void SetUpTestSuite()
     {
         scratch_ = new TempDir;
-        if (!std::filesystem::exists(kCity / "footprints.gpkg"))
+        if (!std::filesystem::exists(kSampleCity / "footprints.gpkg"))
         {
             return;
         }
-        const auto result = run_command(run_flags(*scratch_ / "two", 2), *scratch_);
+        const auto result = run_command(every_format_run_flags(*scratch_ / "two", 2), *scratch_);
         run_exit_ = result.exit_code;
         run_error_ = result.err;
     }
@@ -90,8 +89,8 @@ protected:
     }
     void SetUp() override
     {
-        ASSERT_TRUE(std::filesystem::exists(kCity / "footprints.gpkg"))
-            << "the sample city is part of the repository: " << kCity;
+        ASSERT_TRUE(std::filesystem::exists(kSampleCity / "footprints.gpkg"))
+            << "the sample city is part of the repository: " << kSampleCity;
         ASSERT_EQ(run_exit_, 0) << run_error_;
         std::ifstream in(out() / "manifest.json");
         manifest_ = json::parse(in);
@@ -156,7 +155,7 @@ TEST_F(SampleCityOutputs, ManifestListsTheCityFilesAndTheyExist)
         EXPECT_TRUE(std::filesystem::is_regular_file(out() / file)) << file;
     }
     const auto check = testing::shell("python3 " + quoted(kSchemas / "validate_json.py") + " " +
-                                      quoted(kSource / "docs/manifest.schema.json") + " " +
+                                      quoted(kSourceDir / "docs/manifest.schema.json") + " " +
                                       quoted(out() / "manifest.json"));
     EXPECT_EQ(check.exit_code, 0) << check.out;
 }
@@ -271,10 +270,12 @@ TEST_F(SampleCityOutputs, MeshoptGlbsDecodeToTheQuantisedBytesAndValidate)
     ASSERT_FALSE(validator.empty()) << "the Khronos glTF Validator could not be installed";
     const auto quantised = *scratch_ / "quantize";
     const auto packed = *scratch_ / "meshopt";
-    auto result = run_command(run_flags(quantised, 2) + " --glb-compression quantize", *scratch_);
+    auto result = run_command(every_format_run_flags(quantised, 2) + " --glb-compression quantize",
+                              *scratch_);
     ASSERT_EQ(result.exit_code, 0) << result.err;
     std::filesystem::copy(quantised, packed, std::filesystem::copy_options::recursive);
-    result = run_command(run_flags(packed, 2) + " --glb-compression meshopt", *scratch_);
+    result =
+        run_command(every_format_run_flags(packed, 2) + " --glb-compression meshopt", *scratch_);
     ASSERT_EQ(result.exit_code, 0) << result.err;
 
     std::ifstream quantised_in(quantised / "manifest.json");
@@ -302,7 +303,7 @@ TEST_F(SampleCityOutputs, MeshoptGlbsDecodeToTheQuantisedBytesAndValidate)
     }
     const auto decoded =
         testing::shell("MESHOPT_DECODER_DIR=" + quoted(decoder) + " node " +
-                       quoted(kSource / "tests/data/gltf/check_meshopt.cjs") + pairs);
+                       quoted(kSourceDir / "tests/data/gltf/check_meshopt.cjs") + pairs);
     EXPECT_EQ(decoded.exit_code, 0) << decoded.out;
     const auto validated = testing::shell("GLTF_VALIDATOR_DIR=" + quoted(validator) + " node " +
                                           quoted(kSchemas / "validate_gltf.cjs") + files);
@@ -325,7 +326,7 @@ TEST_F(SampleCityOutputs, MeshoptGlbsDecodeToTheQuantisedBytesAndValidate)
 TEST_F(SampleCityOutputs, OneThreadAndAResumedRunGiveTheSameBytes)
 {
     const auto one = *scratch_ / "one";
-    const auto result = run_command(run_flags(one, 1), *scratch_);
+    const auto result = run_command(every_format_run_flags(one, 1), *scratch_);
     ASSERT_EQ(result.exit_code, 0) << result.err;
     const auto reference = outputs_without_timing(out());
     EXPECT_EQ(outputs_without_timing(one), reference);
@@ -339,7 +340,7 @@ TEST_F(SampleCityOutputs, OneThreadAndAResumedRunGiveTheSameBytes)
     const std::filesystem::path first = manifest_["buildings"][0]["surfaces"].get<std::string>();
     ASSERT_EQ(first.parent_path().parent_path(), "buildings");
     std::filesystem::remove_all(one / first.parent_path());
-    const auto resumed = run_command(run_flags(one, 2), *scratch_);
+    const auto resumed = run_command(every_format_run_flags(one, 2), *scratch_);
     ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
     EXPECT_EQ(outputs_without_timing(one), reference);
 }

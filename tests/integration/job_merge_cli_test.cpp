@@ -28,13 +28,13 @@ using testing::read_text;
 using testing::run_command;
 using testing::TempDir;
 
-const std::filesystem::path& kSample = testing::kSampleCity;
+using testing::kSampleCity;
 
 // The config every job and the merge share, as flags.
 std::string city_flags(const std::string& lods = "0.3,auto")
 {
-    return " --input " + quoted(kSample) + " --footprints " + quoted(kSample / "footprints.gpkg") +
-           " --lods " + lods + " --threads 2";
+    return " --input " + quoted(kSampleCity) + " --footprints " +
+           quoted(kSampleCity / "footprints.gpkg") + " --lods " + lods + " --threads 2";
 }
 
 std::string run_job(const std::filesystem::path& out, const std::string& extra,
@@ -155,7 +155,7 @@ void expect_merge_equals_whole_run(const std::filesystem::path& whole,
 
 bool have_sample()
 {
-    return std::filesystem::exists(kSample / "footprints.gpkg");
+    return std::filesystem::exists(kSampleCity / "footprints.gpkg");
 }
 
 TEST(JobMergeCli, TileJobsMergeIntoTheWholeCityRun)

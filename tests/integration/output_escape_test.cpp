@@ -154,8 +154,7 @@ TEST(OutputEscape, JournalEntryNamingOutsideFilesIsNotReused)
 // buildings/, distinct per id, and no file anywhere else.
 TEST(OutputEscape, HostileBuildingIdsGiveSafeNamesInsideTheOutput)
 {
-    const std::filesystem::path sample =
-        std::filesystem::path(CITYLOD_SOURCE_DIR) / "data/sample/city";
+    const std::filesystem::path& sample = testing::kSampleCity;
     if (!std::filesystem::exists(sample / "footprints.geojson"))
     {
         GTEST_SKIP() << "no sample city in data/sample/city";

@@ -160,8 +160,7 @@ TEST(RunCli, PrintDefaultsIsACompleteConfigThatParses)
 // The bundled sample city: a georeferenced tiled export cut by its footprints.
 TEST(RunCli, SampleCityByFootprintsIsGeoreferencedAndMatchesTheSchema)
 {
-    const std::filesystem::path city =
-        std::filesystem::path(CITYLOD_SOURCE_DIR) / "data/sample/city";
+    const std::filesystem::path& city = testing::kSampleCity;
     if (!std::filesystem::exists(city / "footprints.gpkg"))
     {
         GTEST_SKIP() << "no sample city in data/sample/city";
@@ -193,8 +192,7 @@ TEST(RunCli, SampleCityByFootprintsIsGeoreferencedAndMatchesTheSchema)
     }
     EXPECT_EQ(manifest["tiles"].size(), tiles.size());
     const auto check = testing::validate_with_json_schema(
-        std::filesystem::path(CITYLOD_SOURCE_DIR) / "docs/manifest.schema.json",
-        {dir / "out/manifest.json"});
+        testing::kSourceDir / "docs/manifest.schema.json", {dir / "out/manifest.json"});
     if (check.available)
     {
         EXPECT_TRUE(check.valid) << check.output;

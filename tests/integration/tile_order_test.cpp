@@ -22,8 +22,7 @@ using testing::quoted;
 using testing::run_command;
 using testing::TempDir;
 
-const std::filesystem::path kSample =
-    std::filesystem::path(CITYLOD_SOURCE_DIR) / "data/sample/city";
+using testing::kSampleCity;
 
 std::vector<std::string> tile_folders(const std::filesystem::path& city)
 {
@@ -43,7 +42,7 @@ std::vector<std::string> tile_folders(const std::filesystem::path& city)
 void copy_city(const std::filesystem::path& to, const std::vector<std::string>& order)
 {
     std::filesystem::create_directories(to);
-    for (const auto& item : std::filesystem::directory_iterator(kSample))
+    for (const auto& item : std::filesystem::directory_iterator(kSampleCity))
     {
         if (!item.is_directory())
         {
@@ -52,7 +51,8 @@ void copy_city(const std::filesystem::path& to, const std::vector<std::string>& 
     }
     for (const std::string& tile : order)
     {
-        std::filesystem::copy(kSample / tile, to / tile, std::filesystem::copy_options::recursive);
+        std::filesystem::copy(kSampleCity / tile, to / tile,
+                              std::filesystem::copy_options::recursive);
     }
 }
 
@@ -69,7 +69,7 @@ std::string run_city(const std::filesystem::path& city, const std::filesystem::p
 
 TEST(TileOrder, TilesFoundInAnotherOrderGiveTheSameBytes)
 {
-    if (!std::filesystem::exists(kSample / "footprints.gpkg"))
+    if (!std::filesystem::exists(kSampleCity / "footprints.gpkg"))
     {
         GTEST_SKIP() << "no sample city in data/sample/city";
     }
@@ -89,7 +89,7 @@ TEST(TileOrder, TilesFoundInAnotherOrderGiveTheSameBytes)
         }
     } cleanup{inputs};
 
-    std::vector<std::string> order = tile_folders(kSample);
+    std::vector<std::string> order = tile_folders(kSampleCity);
     ASSERT_GE(order.size(), 3U);
     std::sort(order.begin(), order.end());
     copy_city(inputs / "a/city", order);
@@ -109,12 +109,12 @@ TEST(TileOrder, TilesFoundInAnotherOrderGiveTheSameBytes)
 // A tile selection is a set: the order it is written in changes nothing.
 TEST(TileOrder, ShuffledTileSelectionGivesTheSameBytes)
 {
-    if (!std::filesystem::exists(kSample / "footprints.gpkg"))
+    if (!std::filesystem::exists(kSampleCity / "footprints.gpkg"))
     {
         GTEST_SKIP() << "no sample city in data/sample/city";
     }
     TempDir dir;
-    std::vector<std::string> tiles = tile_folders(kSample);
+    std::vector<std::string> tiles = tile_folders(kSampleCity);
     std::sort(tiles.begin(), tiles.end());
     tiles.pop_back();  // a real selection, not the whole city
     std::vector<std::string> shuffled = tiles;
@@ -132,8 +132,8 @@ TEST(TileOrder, ShuffledTileSelectionGivesTheSameBytes)
         }
         return " --tiles " + text;
     };
-    ASSERT_EQ(run_city(kSample, dir / "sorted", list(tiles), dir), "");
-    ASSERT_EQ(run_city(kSample, dir / "shuffled", list(shuffled), dir), "");
+    ASSERT_EQ(run_city(kSampleCity, dir / "sorted", list(tiles), dir), "");
+    ASSERT_EQ(run_city(kSampleCity, dir / "shuffled", list(shuffled), dir), "");
     const auto sorted = output_files(dir / "sorted");
     ASSERT_GT(sorted.size(), tiles.size());
     EXPECT_EQ(testing::differing_files(sorted, output_files(dir / "shuffled")), "");

@@ -19,9 +19,21 @@
 namespace citylod::testing
 {
 
+//! The source tree: the schemas in docs/ and tests/data/schemas the outputs are checked against.
+inline const std::filesystem::path kSourceDir = CITYLOD_SOURCE_DIR;
+
 //! The bundled sample city: 4 tiles of 3DBAG buildings with footprints (data/sample/SOURCES.md).
-inline const std::filesystem::path kSampleCity =
-    std::filesystem::path(CITYLOD_SOURCE_DIR) / "data/sample/city";
+inline const std::filesystem::path kSampleCity = kSourceDir / "data/sample/city";
+
+//! Flags of a `citylod run` of the sample city by its footprints into \p out, writing \p formats
+//! (comma-separated), on \p threads threads, without progress.
+inline std::string sample_city_run_flags(const std::filesystem::path& out, int threads,
+                                         const std::string& formats)
+{
+    return "run --input " + quoted(kSampleCity) + " --footprints " +
+           quoted(kSampleCity / "footprints.gpkg") + " --out " + quoted(out) + " --formats " +
+           formats + " --progress none --threads " + std::to_string(threads);
+}
 
 //! A JSON file the CLI wrote (manifest, report JSON, plan), parsed.
 inline nlohmann::json read_json(const std::filesystem::path& path)

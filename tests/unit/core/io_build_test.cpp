@@ -35,7 +35,7 @@ std::vector<Vec3d> cube_points()
     return {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
 }
 
-std::vector<std::vector<std::uint32_t>> cube_triangles()
+std::vector<std::vector<std::uint32_t>> cube_triangle_indices()
 {
     return {{0, 3, 2}, {0, 2, 1}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
             {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
@@ -147,7 +147,7 @@ TEST(BuildMesh, DuplicateFacesInEitherOrientationAreCounted)
 
 TEST(BuildMesh, InconsistentOrientationIsRepairedByFlippingTheMinority)
 {
-    auto faces = cube_triangles();
+    auto faces = cube_triangle_indices();
     for (std::size_t f : {1U, 6U, 11U})
     {
         std::reverse(faces[f].begin(), faces[f].end());

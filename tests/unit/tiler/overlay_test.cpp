@@ -35,15 +35,15 @@ Ring ring_of(const Polygon2& polygon)
 }
 
 // Two touching rectangles (shared edge), an L shape, a rotated square with a square hole.
-struct Scene
+struct OverlayScene
 {
     std::vector<std::vector<Polygon2>> polygons;  // per building: outer ring then holes
     CellIndex cells;
 };
 
-Scene make_scene(double margin)
+OverlayScene make_overlay_scene(double margin)
 {
-    Scene scene;
+    OverlayScene scene;
     scene.polygons.push_back({testing::rectangle(2, 2, 8, 7)});
     scene.polygons.push_back({testing::rectangle(8, 2, 13, 7)});
     scene.polygons.push_back(
@@ -137,7 +137,7 @@ double polygon_area(const std::vector<Vec3d>& polygon)
 
 TEST(Overlay, PiecesPartitionTheTriangleAndLieInsideTheirOwner)
 {
-    const Scene scene = make_scene(0.0);
+    const OverlayScene scene = make_overlay_scene(0.0);
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> coord(0.0, 20.0);
     std::uniform_real_distribution<double> height(0.0, 6.0);
@@ -199,7 +199,7 @@ TEST(Overlay, NeighbouringTrianglesShareTheirCutPoints)
 {
     for (const double margin : {0.0, 0.6})
     {
-        const Scene scene = make_scene(margin);
+        const OverlayScene scene = make_overlay_scene(margin);
         testing::TriList surface;
         const int n = 40;
         const double size = 21.0;
