@@ -8,6 +8,7 @@ import re
 import sys
 from collections import OrderedDict, defaultdict
 from pathlib import Path
+from typing import NamedTuple, Optional
 
 METHODS = ["citylod", "citylod --no-filter", "citylod --metric gh", "CGAL GH", "CGAL LT", "meshoptimizer"]
 PEERS = ["CGAL GH", "CGAL LT", "meshoptimizer"]
@@ -40,6 +41,23 @@ def over_budget(record):
     return bool(target) and record.get("vertices", 0) > target
 
 
+class Verdict(NamedTuple):
+    """citylod against the best peer on one case at one budget."""
+    case: str
+    noise: float
+    ratio: float  # citylod's mean error vs truth over the best peer's
+    planes_kept: Optional[float]  # % of the true planes citylod kept; None without a planes file
+    over_budget: bool
+
+    def considered(self):
+        """The bar covers noise up to 30%."""
+        return self.noise <= 0.3 + 1e-9
+
+    def holds(self):
+        return (self.considered() and self.ratio <= 0.5
+                and (self.planes_kept is None or self.planes_kept >= 95) and not self.over_budget)
+
+
 def summary_table(records, budget):
     rows = [r for r in records if r["series"] == "synthetic" and r["budget"] == budget and r["ok"]]
     cases = OrderedDict()
@@ -66,8 +84,8 @@ def summary_table(records, budget):
         # Where a peer is exact (noise-free input, error ~ 0) a ratio means nothing.
         ratio = ours / min(peers) if ours is not None and peers and min(peers) > 1e-4 else None
         if ratio is not None:
-            verdicts.append((case, noise, ratio, planes_kept(by_method.get("citylod", {})),
-                             over_budget(by_method.get("citylod", {}))))
+            verdicts.append(Verdict(case, noise, ratio, planes_kept(by_method.get("citylod", {})),
+                                    over_budget(by_method.get("citylod", {}))))
         lines.append(f"| {case} | {100 * noise:.0f}% | " + " | ".join(cells) + f" | {fmt(ratio, 2)} |")
     return lines, verdicts
 
@@ -164,17 +182,17 @@ def main():
         if budget == "2x planes":
             all_verdicts = verdicts
     if all_verdicts:
-        met = [v for v in all_verdicts
-               if v[1] <= 0.3 + 1e-9 and v[2] <= 0.5 and (v[3] is None or v[3] >= 95) and not v[4]]
-        considered = [v for v in all_verdicts if v[1] <= 0.3 + 1e-9]
+        met = [v for v in all_verdicts if v.holds()]
+        considered = [v for v in all_verdicts if v.considered()]
         summary += [f"The bar (2x planes, noise up to 30%: citylod's mean error vs truth at most half the best "
                     f"peer's and at least 95% of the planes kept) holds on {len(met)} of {len(considered)} cases.",
                     ""]
         failed = [v for v in considered if v not in met]
         if failed:
             summary.append("Cases where it does not hold: " + ", ".join(
-                f"{c} {100 * n:.0f}% (ratio {r:.2f}, planes {fmt(k, 0)}%{', over the budget' if over else ''})"
-                for c, n, r, k, over in failed) + ".")
+                f"{v.case} {100 * v.noise:.0f}% (ratio {v.ratio:.2f}, planes {fmt(v.planes_kept, 0)}%"
+                f"{', over the budget' if v.over_budget else ''})"
+                for v in failed) + ".")
             summary.append("")
     torus = [r for r in records if r["series"] == "torus" and r["ok"] and r["budget"] == "50 vertices"]
     if torus:
