@@ -464,6 +464,17 @@ std::optional<CollapseReport> collapse_in_chunks(Mesh& mesh, const Structure& st
         add_counts(chunk.report, report);
         chunk = Chunk();
     }
+    // A vertex without a face is in no chunk; the whole collapse keeps it, and so does the join.
+    for (auto v : mesh.vertices())
+    {
+        if (mesh.is_isolated(v))
+        {
+            const auto g = static_cast<std::size_t>(v.idx());
+            joined.add_vertex(mesh.point(v));
+            next.quadrics.push_back(whole.quadrics[g]);
+            joined_locks.push_back(!locked_vertices.empty() && locked_vertices[g] != 0 ? 1 : 0);
+        }
+    }
     next.max_error_m = report.max_error_m;
 
     // The greedy collapse on what the chunks left, to the caller's targets: a ratio is one of the

@@ -181,6 +181,42 @@ TEST(CollapseChunks, LockedVerticesInsideTheMeshDoNotMove)
     EXPECT_EQ(missing, 0U) << "of " << locked_points.size() << " locked vertices";
 }
 
+// A vertex without a face belongs to no chunk; the join keeps it, as the whole collapse does.
+TEST(CollapseChunks, VerticesWithoutAFaceAreKeptAsByTheWholeCollapse)
+{
+    const auto b = synth::make_building({.shape = Shape::gable, .edge_length_m = 0.2});
+    const std::vector<Vec3d> loose = {{-3.0, -3.0, 0.5}, {20.0, 1.0, 2.0}, {5.0, 30.0, -1.0}};
+    Mesh input = b.clean;
+    for (const Vec3d& p : loose)
+    {
+        input.add_vertex(p);
+    }
+    SimplifyParams params;
+    params.filter.iterations = 0;
+    params.collapse.target_ratio = 0.05;
+    for (const std::size_t chunk_faces : {std::size_t{0}, b.clean.n_faces() / 10})
+    {
+        params.collapse.chunk_faces = chunk_faces;
+        Mesh mesh = input;
+        const auto report = simplify(mesh, params);
+        ASSERT_TRUE(report.ok()) << report.status.detail;
+        EXPECT_EQ(report->collapse.chunks, chunk_faces == 0 ? 0U : 10U);
+        std::vector<Vec3d> isolated;
+        for (auto v : mesh.vertices())
+        {
+            if (mesh.is_isolated(v))
+            {
+                isolated.push_back(mesh.point(v));
+            }
+        }
+        std::sort(isolated.begin(), isolated.end(), testing::by_coordinates);
+        std::vector<Vec3d> expected = loose;
+        std::sort(expected.begin(), expected.end(), testing::by_coordinates);
+        EXPECT_EQ(isolated, expected) << "chunk_faces " << chunk_faces;
+        EXPECT_LT(mesh.n_vertices(), input.n_vertices() / 10) << "chunk_faces " << chunk_faces;
+    }
+}
+
 // The chunks stop at their share of the finest LOD target, so every LOD is taken where the
 // whole collapse takes it: at its target (less the few vertices of the faces the clean-up of each
 // LOD removes), not below.
