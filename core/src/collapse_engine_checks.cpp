@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iterator>
 #include <numbers>
 
 #include "detail/collapse_engine.h"
@@ -162,18 +161,18 @@ bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
     {
         return false;
     }
-    const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
     const FaceHandle f = mesh_.face_handle(h);
-    const FaceHandle g = mesh_.face_handle(o);
+    const FaceHandle g = mesh_.face_handle(mesh_.opposite_halfedge_handle(h));
     const int region = face_region(f);
     if (region < 0 || face_region(g) != region)
     {
         return false;
     }
-    const V3 a = load(point(mesh_.from_vertex_handle(h)));
-    const V3 b = load(point(mesh_.to_vertex_handle(h)));
-    const V3 c = load(point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h))));
-    const V3 d = load(point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o))));
+    const EdgeQuad quad = edge_quad(mesh_, h);
+    const V3 a = load(point(quad.a));
+    const V3 b = load(point(quad.b));
+    const V3 c = load(point(quad.c));
+    const V3 d = load(point(quad.d));
     if (corner_angle(c, a, b) + corner_angle(d, a, b) <= std::numbers::pi + 1e-9)
     {
         return false;
@@ -186,24 +185,21 @@ bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
     {
         return false;
     }
-    const VertexHandle corners[4] = {mesh_.from_vertex_handle(h), mesh_.to_vertex_handle(h),
-                                     mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)),
-                                     mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o))};
-    if (std::any_of(std::begin(corners), std::end(corners),
-                    [&](VertexHandle v) { return is_frozen(v); }))
+    const auto corners = quad.corners();
+    if (std::any_of(corners.begin(), corners.end(), [&](VertexHandle v) { return is_frozen(v); }))
     {
         return false;
     }
-    flip_and_requeue(h, corners);
+    flip_and_requeue(h, quad);
     ++report_.blocking_flips;
     return true;
 }
 
-void CollapseEngine::flip_and_requeue(HalfedgeHandle h, const VertexHandle (&corners)[4])
+void CollapseEngine::flip_and_requeue(HalfedgeHandle h, const EdgeQuad& quad)
 {
     mesh_.flip(mesh_.edge_handle(h));
     // Every edge of the two faces changed a neighbour: evaluated again, refused ones included.
-    for (const VertexHandle v : corners)
+    for (const VertexHandle v : quad.corners())
     {
         for_each_outgoing(mesh_, v, [&](HalfedgeHandle k) { mark_stale(mesh_.edge_handle(k)); });
     }

@@ -187,14 +187,13 @@ bool CollapseEngine::keeps_orientation(HalfedgeHandle h, const Vec3d& p) const
 
 bool CollapseEngine::flip_keeps_orientation(HalfedgeHandle h) const
 {
-    // h = (a -> b) in face (a, b, c), its opposite in (b, a, d): the flip makes (c, a, d) and
-    // (d, b, c). A cap's third corner can lie beyond the end of its long edge, and the flip then
-    // folds one of the new faces under the other; both must face the way the pair of faces did.
-    const HalfedgeHandle o = mesh_.opposite_halfedge_handle(h);
-    const Vec3d& a = point(mesh_.from_vertex_handle(h));
-    const Vec3d& b = point(mesh_.to_vertex_handle(h));
-    const Vec3d& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
-    const Vec3d& d = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o)));
+    // A cap's third corner can lie beyond the end of its long edge, and the flip then folds one of
+    // the new faces under the other; both must face the way the pair of faces did.
+    const EdgeQuad quad = edge_quad(mesh_, h);
+    const Vec3d& a = point(quad.a);
+    const Vec3d& b = point(quad.b);
+    const Vec3d& c = point(quad.c);
+    const Vec3d& d = point(quad.d);
     const Vec3d before = OpenMesh::cross(b - a, c - a) + OpenMesh::cross(a - b, d - b);
     const Vec3d left = OpenMesh::cross(a - c, d - c);
     const Vec3d right = OpenMesh::cross(b - d, c - d);

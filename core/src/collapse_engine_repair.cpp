@@ -195,13 +195,13 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
         {
             return false;
         }
-        const HalfedgeHandle o = mesh.opposite_halfedge_handle(h);
         const FaceHandle f = mesh.face_handle(h);
-        const FaceHandle g = mesh.face_handle(o);
-        const Vec3d& a = mesh.point(mesh.from_vertex_handle(h));
-        const Vec3d& b = mesh.point(mesh.to_vertex_handle(h));
-        const Vec3d& c = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
-        const Vec3d& d = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(o)));
+        const FaceHandle g = mesh.face_handle(mesh.opposite_halfedge_handle(h));
+        const EdgeQuad quad = edge_quad(mesh, h);
+        const Vec3d& a = mesh.point(quad.a);
+        const Vec3d& b = mesh.point(quad.b);
+        const Vec3d& c = mesh.point(quad.c);
+        const Vec3d& d = mesh.point(quad.d);
         if (triangle_quality(load(a), load(d), load(c)) < kMinQuality ||
             triangle_quality(load(b), load(c), load(d)) < kMinQuality)
         {

@@ -48,19 +48,14 @@ std::size_t CollapseEngine::flip_caps()
         {
             continue;
         }
-        // h = (a -> b) in the cap (a, b, c), its opposite in g = (b, a, d): the flip makes
-        // (c, a, d) and (d, b, c). Only when both come out better than the worse of the pair, so
-        // that no flip undoes another.
-        const HalfedgeHandle o = mesh_.opposite_halfedge_handle(opposite_widest);
-        const FaceHandle g = mesh_.face_handle(o);
-        const VertexHandle corners[4] = {
-            mesh_.from_vertex_handle(opposite_widest), mesh_.to_vertex_handle(opposite_widest),
-            mesh_.to_vertex_handle(mesh_.next_halfedge_handle(opposite_widest)),
-            mesh_.to_vertex_handle(mesh_.next_halfedge_handle(o))};
-        const V3 a = load(point(corners[0]));
-        const V3 b = load(point(corners[1]));
-        const V3 c = load(point(corners[2]));
-        const V3 d = load(point(corners[3]));
+        // The cap is (a, b, c), its neighbour g = (b, a, d). Only when both new faces come out
+        // better than the worse of the pair, so that no flip undoes another.
+        const FaceHandle g = mesh_.face_handle(mesh_.opposite_halfedge_handle(opposite_widest));
+        const EdgeQuad quad = edge_quad(mesh_, opposite_widest);
+        const V3 a = load(point(quad.a));
+        const V3 b = load(point(quad.b));
+        const V3 c = load(point(quad.c));
+        const V3 d = load(point(quad.d));
         const double height = std::sqrt(sqrnorm(cross(a - c, b - c)) / sqrnorm(b - a));
         if (height > kCapMaxHeightRatio * mean_edge_m_ ||
             std::min(triangle_quality(c, a, d), triangle_quality(d, b, c)) <=
@@ -75,10 +70,10 @@ std::size_t CollapseEngine::flip_caps()
         reference_normal_[fi] = reference_normal_[gi];
         face_region_[fi] = face_region_[gi];
         mesh_.property(region_of_, f) = mesh_.property(region_of_, g);
-        flip_and_requeue(opposite_widest, corners);
+        flip_and_requeue(opposite_widest, quad);
         ++flips;
         // A corner may now touch g's region where it touched only the cap's, or the other way.
-        for (const VertexHandle v : corners)
+        for (const VertexHandle v : quad.corners())
         {
             vertex_region_[static_cast<std::size_t>(v.idx())] = region_summary(v);
         }

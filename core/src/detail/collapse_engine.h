@@ -213,9 +213,8 @@ private:
     std::size_t flip_caps();
     // Queues every live edge for evaluation, refused ones included.
     void mark_all_stale();
-    // Flips h's edge, whose two faces have \p corners, and queues the edges around the corners
-    // again.
-    void flip_and_requeue(HalfedgeHandle h, const VertexHandle (&corners)[4]);
+    // Flips h's edge, whose two faces make \p quad, and queues the edges around its corners again.
+    void flip_and_requeue(HalfedgeHandle h, const EdgeQuad& quad);
     enum class Validity
     {
         ok,

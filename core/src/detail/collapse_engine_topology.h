@@ -11,6 +11,7 @@
 // every later walk visits the same halfedges in the same order.
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -35,6 +36,26 @@ inline void for_each_outgoing(const Mesh& mesh, VertexHandle v, F&& f)
         f(h);
         h = mesh.next_halfedge_handle(mesh.opposite_halfedge_handle(h));
     } while (h != start);
+}
+
+//! The two faces of an inner edge as seen from h = (a -> b): h lies in (a, b, c), its opposite in
+//! (b, a, d). Flipping the edge makes (a, d, c) and (b, c, d).
+struct EdgeQuad
+{
+    VertexHandle a;
+    VertexHandle b;
+    VertexHandle c;
+    VertexHandle d;
+
+    [[nodiscard]] std::array<VertexHandle, 4> corners() const { return {a, b, c, d}; }
+};
+
+inline EdgeQuad edge_quad(const Mesh& mesh, HalfedgeHandle h)
+{
+    const HalfedgeHandle o = mesh.opposite_halfedge_handle(h);
+    return {mesh.from_vertex_handle(h), mesh.to_vertex_handle(h),
+            mesh.to_vertex_handle(mesh.next_halfedge_handle(h)),
+            mesh.to_vertex_handle(mesh.next_halfedge_handle(o))};
 }
 
 //! True when the outgoing halfedge OpenMesh keeps for v is a border halfedge (OpenMesh keeps a
