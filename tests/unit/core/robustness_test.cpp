@@ -26,7 +26,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -45,6 +44,7 @@
 
 #include "../../../core/src/detail/triangle_bvh.h"
 #include "mesh_checks.h"
+#include "real_meshes.h"
 
 namespace citylod
 {
@@ -376,21 +376,9 @@ TEST_P(StagesOnRealMeshes, DISABLED_FilterAndSegmentTurnNoFaceOver)
                        });
 }
 
-INSTANTIATE_TEST_SUITE_P(SharedData, StagesOnRealMeshes,
-                         ::testing::Values("a_real_meshes/easy3d/building.off",
-                                           "a_real_meshes/cgal/b9_mesh.off",
-                                           "a_real_meshes/sum_helsinki/tiny_test_c.ply"),
+INSTANTIATE_TEST_SUITE_P(SharedData, StagesOnRealMeshes, ::testing::ValuesIn(testing::kRealMeshes),
                          [](const auto& param_info)
-                         {
-                             const std::string name =
-                                 std::filesystem::path(param_info.param).stem().string();
-                             std::string id;
-                             for (char c : name)
-                             {
-                                 id += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-                             }
-                             return id;
-                         });
+                         { return testing::real_mesh_test_name(param_info.param); });
 
 }  // namespace
 }  // namespace citylod

@@ -1,4 +1,3 @@
-#include <cctype>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -7,6 +6,7 @@
 #include "citylod/core/simplify.h"
 
 #include "mesh_checks.h"
+#include "real_meshes.h"
 
 namespace citylod
 {
@@ -46,21 +46,9 @@ TEST_P(SimplifyRealMesh, OutputIsValid)
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(SharedData, SimplifyRealMesh,
-                         ::testing::Values("a_real_meshes/easy3d/building.off",
-                                           "a_real_meshes/cgal/b9_mesh.off",
-                                           "a_real_meshes/sum_helsinki/tiny_test_c.ply"),
+INSTANTIATE_TEST_SUITE_P(SharedData, SimplifyRealMesh, ::testing::ValuesIn(testing::kRealMeshes),
                          [](const auto& param_info)
-                         {
-                             const std::string name =
-                                 std::filesystem::path(param_info.param).stem().string();
-                             std::string id;
-                             for (char c : name)
-                             {
-                                 id += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-                             }
-                             return id;
-                         });
+                         { return testing::real_mesh_test_name(param_info.param); });
 
 }  // namespace
 }  // namespace citylod
