@@ -5,10 +5,11 @@
 # Each target starts from its seed corpus (fuzz/corpus/<target>/, read only) plus what earlier runs
 # found (BUILD_DIR/fuzz-work/<target>/, grown in place). It runs in libFuzzer's fork mode, so that
 # it goes on after a failure, with FUZZ_JOBS worker processes (default: every core; a target is one
-# thread, so one worker would leave the other cores idle for the whole run); every failing input lands in BUILD_DIR/fuzz-artifacts/<target>/ and is
-# replayed to classify it. A failure listed in fuzz/known_failures.txt (a bug being fixed elsewhere)
-# is reported; anything else (a new invariant violation, an ASan/UBSan report, a timeout, running
-# out of memory, a leak, a regression fixture failing again) makes the script exit non-zero.
+# thread, so one worker would leave the other cores idle for the whole run); every failing input
+# lands in BUILD_DIR/fuzz-artifacts/<target>/ and is replayed to classify it. A failure listed in
+# fuzz/known_failures.txt (a bug being fixed elsewhere) is reported; anything else (a new invariant
+# violation, an ASan/UBSan report, a timeout, running out of memory, a leak, a regression fixture
+# failing again) makes the script exit non-zero.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -183,8 +183,9 @@ Result<std::string> footprint_file(const std::vector<CityBuildingTruth>& buildin
         if (!dataset)
         {
             CPLSetThreadLocalConfigOption("OGR_CURRENT_DATE", nullptr);
-            return Status::error(Errc::io_error, where + ": cannot create (" +
-                                                     std::string(CPLGetLastErrorMsg()) + ")");
+            const std::string reason = CPLGetLastErrorMsg();
+            VSIUnlink(temporary.c_str());  // whatever the driver left before it gave up
+            return Status::error(Errc::io_error, where + ": cannot create (" + reason + ")");
         }
         bool multi = false;
         for (const auto& b : buildings)
