@@ -194,11 +194,12 @@ struct TiledCityTruth
     std::filesystem::path footprints_gpkg;     //!< relative; empty when not written
 };
 
-//! Writes the tiled city into \p out_dir (created if missing). Tile folders (Tile_*) an earlier
-//! export left there are removed first, so the folder holds this city only; the other files are
-//! replaced atomically, and unrelated files are left alone.
+//! Writes the tiled city into \p out_dir (created if missing), all or nothing: every file goes to a
+//! temporary name and all are renamed into place once each is written (StagedFiles). Only then are
+//! the tile folders (Tile_*) and tile files an earlier export left, and this one did not write,
+//! removed, so the folder holds this city's tiles only; unrelated files are left alone.
 //! \return the truth, or bad_params (see validate), io_error / parse_error (CityJSON input) naming
-//! the file, with no partial tile written for a failed spec check.
+//! the file; on an error the folder is as it was.
 [[nodiscard]] Result<TiledCityTruth> write_tiled_city(const TiledCitySpec& spec,
                                                       const std::filesystem::path& out_dir);
 
