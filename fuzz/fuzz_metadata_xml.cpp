@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <unistd.h>
@@ -27,6 +28,14 @@ extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/)
     g_folder = std::filesystem::temp_directory_path() /
                ("citylod-fuzz-georef-" + std::to_string(getpid()));
     std::filesystem::create_directories(g_folder);
+    // libFuzzer ends a run by exit(); fork mode starts a process per job, so without this every
+    // job left its folder in the temporary directory.
+    std::atexit(
+        []
+        {
+            std::error_code ignored;
+            std::filesystem::remove_all(g_folder, ignored);
+        });
     return 0;
 }
 
