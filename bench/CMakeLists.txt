@@ -10,7 +10,8 @@ endforeach()
 # The city benchmark's baseline (scripts/bench-city.sh): the core on every building of a city in a
 # serial loop, to set the scheduler's run against.
 # The baseline runs with the CLI's allocator settings, so the comparison is of the scheduler alone.
-add_executable(bench_city_core city_core_loop.cpp ${PROJECT_SOURCE_DIR}/tools/citylod/allocator.cpp)
+add_executable(bench_city_core city_core_loop.cpp ${PROJECT_SOURCE_DIR}/tools/citylod/allocator.cpp
+                               ${PROJECT_SOURCE_DIR}/tools/citylod/huge_pages.cpp)
 target_include_directories(bench_city_core PRIVATE ${PROJECT_SOURCE_DIR}/tools/citylod)
 target_link_libraries(bench_city_core PRIVATE citylod::scheduler citylod::config citylod::tiler
                       citylod::core TBB::tbb)

@@ -70,6 +70,12 @@ if(NOT CITYLOD_CORE_ONLY)
     # The output tests that run external validators (node) also carry the integration label.
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
         ${CMAKE_CURRENT_SOURCE_DIR}/unit/scheduler/integration_labels.cmake)
+    # The CLI's allocator: its replaced operator new only, not the whole CLI.
+    citylod_add_test_exe(tools_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/tools "unit;tools")
+    target_sources(tools_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/citylod/huge_pages.cpp)
+    target_include_directories(tools_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/citylod)
+    set_source_files_properties(${PROJECT_SOURCE_DIR}/tools/citylod/huge_pages.cpp
+                                TARGET_DIRECTORY tools_tests PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
     add_subdirectory(integration)
 endif()
 

@@ -11,6 +11,7 @@
 
 #include "citylod/core/metrics.h"
 
+#include "allocator.h"
 #include "cases.h"
 #include "peer.h"
 #include "whole_process.h"
@@ -117,6 +118,7 @@ int usage()
 
 int main(int argc, char** argv)
 {
+    citylod::cli::tune_allocator();
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty())
     {

@@ -2,6 +2,8 @@
 
 #include <cstdlib>
 
+#include "huge_pages.h"
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -28,6 +30,7 @@ void tune_allocator()
         mallopt(M_TOP_PAD, kTopPad);
     }
 #endif
+    advise_huge_pages();
 }
 
 }  // namespace citylod::cli
