@@ -88,35 +88,24 @@ void fit_region_planes(const Mesh& mesh, const detail::FaceTopology& faces,
                        std::span<const std::int32_t> region, std::int32_t count,
                        const Vec3d& reference, std::vector<Region>& regions)
 {
+    const detail::RegionFaces grouped = detail::group_faces(region, count);
+    const std::vector<Vec3d> references(grouped.regions(), reference);
     const std::vector<detail::AreaMoments> coarse =
-        detail::region_moments(mesh, faces, region, count, reference);
+        detail::region_moments(mesh, faces, grouped, references);
     std::vector<Vec3d> centre(static_cast<std::size_t>(count));
     for (std::size_t r = 0; r < centre.size(); ++r)
     {
         centre[r] = coarse[r].centroid() + reference;
     }
-    std::vector<detail::AreaMoments> moments(static_cast<std::size_t>(count));
-    std::vector<std::size_t> face_count(static_cast<std::size_t>(count), 0);
-    const Vec3d* points = mesh.points();
-    for (std::size_t f = 0; f < region.size(); ++f)
-    {
-        if (region[f] < 0)
-        {
-            continue;
-        }
-        const auto r = static_cast<std::size_t>(region[f]);
-        const auto& c = faces.corners[f];
-        moments[r].add_triangle(points[c[0]] - centre[r], points[c[1]] - centre[r],
-                                points[c[2]] - centre[r]);
-        ++face_count[r];
-    }
+    const std::vector<detail::AreaMoments> moments =
+        detail::region_moments(mesh, faces, grouped, centre);
     regions.assign(static_cast<std::size_t>(count), Region{});
     for (std::size_t r = 0; r < regions.size(); ++r)
     {
         const detail::PlaneFit fit = detail::fit_plane(moments[r]);
         Region& out = regions[r];
         out.area_m2 = moments[r].area;
-        out.faces = face_count[r];
+        out.faces = grouped.of(static_cast<std::int32_t>(r)).size();
         out.centroid = centre[r] + moments[r].centroid();
         out.rms_m = fit.rms_m;
         if (fit.valid)

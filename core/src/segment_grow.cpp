@@ -202,22 +202,54 @@ std::int32_t grow_regions(const FaceTopology& faces, double angle_tolerance_deg,
     return count;
 }
 
-std::vector<AreaMoments> region_moments(const Mesh& mesh, const FaceTopology& faces,
-                                        std::span<const std::int32_t> region,
-                                        std::int32_t region_count, const Vec3d& reference)
+RegionFaces group_faces(std::span<const std::int32_t> region, std::int32_t region_count)
 {
-    std::vector<AreaMoments> moments(static_cast<std::size_t>(region_count));
-    const Vec3d* points = mesh.points();
+    RegionFaces grouped;
+    grouped.offsets.assign(static_cast<std::size_t>(region_count) + 1, 0);
+    for (const std::int32_t r : region)
+    {
+        if (r >= 0)
+        {
+            ++grouped.offsets[static_cast<std::size_t>(r) + 1];
+        }
+    }
+    for (std::size_t r = 1; r < grouped.offsets.size(); ++r)
+    {
+        grouped.offsets[r] += grouped.offsets[r - 1];
+    }
+    grouped.faces.resize(grouped.offsets.back());
+    std::vector<std::uint32_t> cursor(grouped.offsets.begin(), grouped.offsets.end() - 1);
     for (std::size_t f = 0; f < region.size(); ++f)
     {
-        if (region[f] < 0)
+        if (region[f] >= 0)
         {
-            continue;
+            grouped.faces[cursor[static_cast<std::size_t>(region[f])]++] =
+                static_cast<std::uint32_t>(f);
         }
-        const auto& c = faces.corners[f];
-        moments[static_cast<std::size_t>(region[f])].add_triangle(
-            points[c[0]] - reference, points[c[1]] - reference, points[c[2]] - reference);
     }
+    return grouped;
+}
+
+std::vector<AreaMoments> region_moments(const Mesh& mesh, const FaceTopology& faces,
+                                        const RegionFaces& grouped, std::span<const Vec3d> centres)
+{
+    std::vector<AreaMoments> moments(grouped.regions());
+    const Vec3d* points = mesh.points();
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, moments.size()),
+                      [&](const tbb::blocked_range<std::size_t>& range)
+                      {
+                          for (std::size_t r = range.begin(); r != range.end(); ++r)
+                          {
+                              const Vec3d& centre = centres[r];
+                              AreaMoments& sum = moments[r];
+                              for (const std::uint32_t f : grouped.of(static_cast<std::int32_t>(r)))
+                              {
+                                  const auto& c = faces.corners[f];
+                                  sum.add_triangle(points[c[0]] - centre, points[c[1]] - centre,
+                                                   points[c[2]] - centre);
+                              }
+                          }
+                      });
     return moments;
 }
 

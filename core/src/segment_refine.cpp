@@ -182,47 +182,6 @@ std::vector<std::vector<std::int32_t>> build_adjacency(const FaceTopology& faces
     return adjacency;
 }
 
-// Faces of each coarse region, contiguous (CSR).
-struct RegionFaces
-{
-    std::vector<std::uint32_t> offsets;
-    std::vector<std::uint32_t> faces;
-
-    [[nodiscard]] std::span<const std::uint32_t> of(std::int32_t r) const
-    {
-        const auto i = static_cast<std::size_t>(r);
-        return {faces.data() + offsets[i], offsets[i + 1] - offsets[i]};
-    }
-};
-
-RegionFaces group_faces(std::span<const std::int32_t> region, std::int32_t region_count)
-{
-    RegionFaces grouped;
-    grouped.offsets.assign(static_cast<std::size_t>(region_count) + 1, 0);
-    for (const std::int32_t r : region)
-    {
-        if (r >= 0)
-        {
-            ++grouped.offsets[static_cast<std::size_t>(r) + 1];
-        }
-    }
-    for (std::size_t r = 1; r < grouped.offsets.size(); ++r)
-    {
-        grouped.offsets[r] += grouped.offsets[r - 1];
-    }
-    grouped.faces.resize(grouped.offsets.back());
-    std::vector<std::uint32_t> cursor(grouped.offsets.begin(), grouped.offsets.end() - 1);
-    for (std::size_t f = 0; f < region.size(); ++f)
-    {
-        if (region[f] >= 0)
-        {
-            grouped.faces[cursor[static_cast<std::size_t>(region[f])]++] =
-                static_cast<std::uint32_t>(f);
-        }
-    }
-    return grouped;
-}
-
 // The extent of a region across its narrow direction: sqrt(12 lambda_2), exact for a rectangle.
 double region_width(const AreaMoments& m)
 {
@@ -462,9 +421,10 @@ std::int32_t refine_regions(const Mesh& mesh, const FaceTopology& faces,
                             const Vec3d& reference, const RefineThresholds& thresholds,
                             RefineCounts& counts)
 {
-    RegionGraph graph(region_moments(mesh, faces, region, region_count, reference),
-                      build_adjacency(faces, region, region_count));
     const RegionFaces grouped = group_faces(region, region_count);
+    const std::vector<Vec3d> centres(grouped.regions(), reference);
+    RegionGraph graph(region_moments(mesh, faces, grouped, centres),
+                      build_adjacency(faces, region, region_count));
     reassign_small_regions(mesh, faces, grouped, reference, thresholds, graph, counts);
     if (thresholds.merge_coplanar)
     {

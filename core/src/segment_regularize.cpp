@@ -157,14 +157,12 @@ void collect_samples(const Mesh& mesh, const FaceTopology& faces,
     const Vec3d* points = mesh.points();
     // Vertices on a region border (or on the mesh border) do not count as interior.
     std::vector<std::uint8_t> border(mesh.n_vertices(), 0);
-    std::vector<std::size_t> begin(n + 1, 0);
     for (std::size_t f = 0; f < region.size(); ++f)
     {
         if (region[f] < 0)
         {
             continue;
         }
-        ++begin[static_cast<std::size_t>(region[f]) + 1];
         for (std::size_t k = 0; k < 3; ++k)
         {
             const std::int32_t g = faces.neighbours[f][k];
@@ -175,19 +173,13 @@ void collect_samples(const Mesh& mesh, const FaceTopology& faces,
             }
         }
     }
+    const RegionFaces grouped = group_faces(region, static_cast<std::int32_t>(n));
+    std::vector<Vec3d> centroids(n);
     for (std::size_t r = 0; r < n; ++r)
     {
-        begin[r + 1] += begin[r];
+        centroids[r] = regions[r].centroid;
     }
-    std::vector<std::uint32_t> bucket(begin[n]);
-    std::vector<std::size_t> fill(begin.begin(), begin.end() - 1);
-    for (std::size_t f = 0; f < region.size(); ++f)
-    {
-        if (region[f] >= 0)
-        {
-            bucket[fill[static_cast<std::size_t>(region[f])]++] = static_cast<std::uint32_t>(f);
-        }
-    }
+    const std::vector<AreaMoments> moments = region_moments(mesh, faces, grouped, centroids);
 
     std::vector<std::size_t> stamp(mesh.n_vertices(), 0);
     std::size_t pass = 0;
@@ -195,15 +187,10 @@ void collect_samples(const Mesh& mesh, const FaceTopology& faces,
     area_covariance.assign(n, Matrix3{});
     for (std::size_t r = 0; r < n; ++r)
     {
-        const Vec3d& centre = regions[r].centroid;
-        AreaMoments moments;
-        for (std::size_t k = begin[r]; k < begin[r + 1]; ++k)
-        {
-            const auto& c = faces.corners[bucket[k]];
-            moments.add_triangle(points[c[0]] - centre, points[c[1]] - centre,
-                                 points[c[2]] - centre);
-        }
-        area_covariance[r] = moments.covariance();
+        const Vec3d& centre = centroids[r];
+        const std::span<const std::uint32_t> region_faces =
+            grouped.of(static_cast<std::int32_t>(r));
+        area_covariance[r] = moments[r].covariance();
 
         for (const bool interior_only : {true, false})
         {
@@ -211,9 +198,9 @@ void collect_samples(const Mesh& mesh, const FaceTopology& faces,
             Vec3d sum(0.0, 0.0, 0.0);
             std::array<double, 6> second{};
             std::size_t count = 0;
-            for (std::size_t k = begin[r]; k < begin[r + 1]; ++k)
+            for (const std::uint32_t f : region_faces)
             {
-                const auto& c = faces.corners[bucket[k]];
+                const auto& c = faces.corners[f];
                 if (interior_only && (border[c[0]] | border[c[1]] | border[c[2]]) != 0)
                 {
                     continue;

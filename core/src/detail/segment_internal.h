@@ -37,12 +37,31 @@ struct FaceTopology
 [[nodiscard]] std::int32_t grow_regions(const FaceTopology& faces, double angle_tolerance_deg,
                                         SeedOrder seed_order, std::vector<std::int32_t>& region);
 
-// Per region moments of its faces, points relative to \p reference. Serial, in face order, so the
-// sums do not depend on scheduling.
+// The faces of each region, contiguous and in face order (CSR).
+struct RegionFaces
+{
+    std::vector<std::uint32_t> offsets;  // one more than the regions
+    std::vector<std::uint32_t> faces;
+
+    [[nodiscard]] std::size_t regions() const { return offsets.empty() ? 0 : offsets.size() - 1; }
+
+    [[nodiscard]] std::span<const std::uint32_t> of(std::int32_t r) const
+    {
+        const auto i = static_cast<std::size_t>(r);
+        return {faces.data() + offsets[i], offsets[i + 1] - offsets[i]};
+    }
+};
+
+// Faces with region -1 are in no region.
+[[nodiscard]] RegionFaces group_faces(std::span<const std::int32_t> region,
+                                      std::int32_t region_count);
+
+// Per region moments of its faces, points relative to \p centres[r] (one per region). Regions are
+// summed in parallel, each over its faces in face order as a serial pass over the faces would, so
+// the sums are the same whatever the thread count.
 [[nodiscard]] std::vector<AreaMoments> region_moments(const Mesh& mesh, const FaceTopology& faces,
-                                                      std::span<const std::int32_t> region,
-                                                      std::int32_t region_count,
-                                                      const Vec3d& reference);
+                                                      const RegionFaces& grouped,
+                                                      std::span<const Vec3d> centres);
 
 struct RefineThresholds
 {
@@ -86,7 +105,7 @@ struct RegularizeCounts
 
 // Snaps the planes of \p regions (final ids of \p region, least-squares planes fitted to the
 // current points) to horizontal, vertical and the main azimuth where the data cannot tell them
-// apart, sets their snapped_* flags and re-fits offset and RMS for the new normal. Serial.
+// apart, sets their snapped_* flags and re-fits offset and RMS for the new normal.
 [[nodiscard]] RegularizeCounts regularize_planes(const Mesh& mesh, const FaceTopology& faces,
                                                  std::span<const std::int32_t> region,
                                                  const RegularizeSettings& settings,
