@@ -20,6 +20,7 @@
 #include "citylod/tiler/city.h"
 
 #include "allocator.h"
+#include "huge_pages.h"
 
 namespace
 {
@@ -42,6 +43,8 @@ int fail(const std::string& message)
 int main(int argc, char** argv)
 {
     using namespace citylod;
+    // The same start as the CLI's `run`, so that the comparison is of the scheduler alone.
+    cli::restart_with_huge_pages(argv);
     cli::tune_allocator();
     if (argc != 2)
     {

@@ -70,12 +70,14 @@ if(NOT CITYLOD_CORE_ONLY)
     # The output tests that run external validators (node) also carry the integration label.
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
         ${CMAKE_CURRENT_SOURCE_DIR}/unit/scheduler/integration_labels.cmake)
-    # The CLI's allocator: its replaced operator new only, not the whole CLI.
+    # The CLI's restart for huge pages, through a probe program that starts the way citylod does.
+    add_executable(huge_pages_probe ${CMAKE_CURRENT_SOURCE_DIR}/unit/tools/probe/huge_pages_probe.cpp
+                                    ${PROJECT_SOURCE_DIR}/tools/citylod/huge_pages.cpp)
+    target_include_directories(huge_pages_probe PRIVATE ${PROJECT_SOURCE_DIR}/tools/citylod)
+    citylod_set_warnings(huge_pages_probe)
     citylod_add_test_exe(tools_tests ${CMAKE_CURRENT_SOURCE_DIR}/unit/tools "unit;tools")
-    target_sources(tools_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/citylod/huge_pages.cpp)
-    target_include_directories(tools_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/citylod)
-    set_source_files_properties(${PROJECT_SOURCE_DIR}/tools/citylod/huge_pages.cpp
-                                TARGET_DIRECTORY tools_tests PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+    target_compile_definitions(tools_tests PRIVATE CITYLOD_PROBE="$<TARGET_FILE:huge_pages_probe>")
+    add_dependencies(tools_tests huge_pages_probe)
     add_subdirectory(integration)
 endif()
 

@@ -20,8 +20,6 @@ set_source_files_properties(
     PROPERTIES COMPILE_DEFINITIONS "CITYLOD_VERSION=\"${PROJECT_VERSION}\""
                INCLUDE_DIRECTORIES ${CMAKE_CURRENT_BINARY_DIR}/generated
                SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON)
-# The replaced global operator new and delete stay in a translation unit of their own.
-set_source_files_properties(citylod/huge_pages.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 citylod_set_warnings(citylod)
 if(CITYLOD_UNITY AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     # GCC 12 inlines CLI11's CLI::detail::split deeper when several subcommands share a translation

@@ -5,7 +5,7 @@ include(CGAL_Eigen3_support)
 find_package(meshoptimizer REQUIRED)
 find_package(nlohmann_json REQUIRED)
 file(GLOB PEER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-# Every tool of the comparison runs with the CLI's allocator settings and huge-page advice.
+# Every tool of the comparison runs with the CLI's allocator settings and huge pages.
 add_executable(citylod_peers ${PEER_SOURCES} ${PROJECT_SOURCE_DIR}/tools/citylod/allocator.cpp
                              ${PROJECT_SOURCE_DIR}/tools/citylod/huge_pages.cpp)
 target_include_directories(citylod_peers PRIVATE ${PROJECT_SOURCE_DIR}/tools/citylod)

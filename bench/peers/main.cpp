@@ -13,6 +13,7 @@
 
 #include "allocator.h"
 #include "cases.h"
+#include "huge_pages.h"
 #include "peer.h"
 #include "whole_process.h"
 
@@ -118,6 +119,7 @@ int usage()
 
 int main(int argc, char** argv)
 {
+    citylod::cli::restart_with_huge_pages(argv);
     citylod::cli::tune_allocator();
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty())

@@ -30,7 +30,6 @@ void tune_allocator()
         mallopt(M_TOP_PAD, kTopPad);
     }
 #endif
-    advise_huge_pages();
 }
 
 }  // namespace citylod::cli

@@ -1,27 +1,25 @@
-// The program's operator new and delete, so that large blocks are backed by transparent huge pages.
+// Transparent huge pages for the heap, through glibc's own switch.
 //
-// Debian's kernel gives huge pages only to memory that asked for them (madvise mode), and glibc
-// asks only when started with GLIBC_TUNABLES=glibc.malloc.hugetlb=1, which a process cannot set for
-// itself once running. A mesh of a million faces lives in a few dozen arrays of tens of MB
-// (OpenMesh properties, the filter's and the collapse's per-face state), touched once in random
-// order and then walked incoherently: with 4 KB pages every first touch is a page fault and most
-// walks miss the TLB. Advising the blocks of 4 MB and more cut the 1.4 M-face simplify by about a
-// tenth (docs/benchmarks.md, "Whole process"). Small blocks are not advised: they would round RSS
-// up.
+// Debian's kernel gives huge pages only to memory that asks for them (madvise mode), and glibc's
+// allocator asks only when the process starts with GLIBC_TUNABLES=glibc.malloc.hugetlb=1: it then
+// advises every heap extension, thread arena and mapped block. A mesh of a million faces lives in a
+// few dozen arrays of tens of MB, touched once and then walked incoherently; with 4 KB pages every
+// first touch is a page fault (dear in a virtual machine) and most walks miss the TLB. On the
+// 1.37 M-face block, `simplify` took 6.6 s with the switch against 8.0-8.2 s without (2 threads).
 //
-// Sanitizer builds keep the sanitizer's own operators, which check every new against its delete.
+// The switch is read once, at start-up, so the process starts itself again with it set. Advising
+// the large blocks from a replaced operator new was tried first: it reached only part of the
+// memory (not the thread arenas' heaps, where the parallel stages allocate, nor the heap's reuse)
+// and gave 7.1-7.6 s on the same runs.
 
 #include "huge_pages.h"
 
-#include <atomic>
-#include <cstdint>
 #include <cstdlib>
 #include <fstream>
-#include <new>
 #include <string>
 
 #if defined(__linux__)
-#include <sys/mman.h>
+#include <unistd.h>
 #endif
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
@@ -33,154 +31,68 @@
 #endif
 #endif
 
+namespace citylod::cli
+{
 namespace
 {
 
-constexpr std::size_t kHugePage = std::size_t{2} << 20;
-constexpr std::size_t kAdviseFrom = 2 * kHugePage;  // a smaller block may hold no whole huge page
-
-std::atomic<bool> g_advise{false};
-
-#if defined(__linux__) && defined(MADV_HUGEPAGE) && !defined(CITYLOD_SANITIZED)
-
-void advise(void* block, std::size_t size)
-{
-    // Only the huge pages wholly inside the block: its neighbours' pages are not this block's to
-    // change, and madvise needs page-aligned bounds anyway.
-    const auto begin = reinterpret_cast<std::uintptr_t>(block);
-    const std::uintptr_t first = (begin + kHugePage - 1) & ~(kHugePage - 1);
-    const std::uintptr_t last = (begin + size) & ~(kHugePage - 1);
-    if (last > first)
-    {
-        // Advice, nothing more: a refusal (an old kernel, THP compiled out) changes no result.
-        (void)madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
-    }
-}
-
-void* allocate(std::size_t size)
-{
-    for (;;)
-    {
-        if (void* block = std::malloc(size == 0 ? 1 : size); block != nullptr)
-        {
-            if (size >= kAdviseFrom && g_advise.load(std::memory_order_relaxed))
-            {
-                advise(block, size);
-            }
-            return block;
-        }
-        // As the standard operator new: the installed handler may free memory and let us retry.
-        const std::new_handler handler = std::get_new_handler();
-        if (handler == nullptr)
-        {
-            throw std::bad_alloc();
-        }
-        handler();
-    }
-}
-
-#define CITYLOD_REPLACE_OPERATORS 1
-
-#endif
+constexpr const char* kTunable = "glibc.malloc.hugetlb";
 
 }  // namespace
 
-namespace citylod::cli
+bool huge_pages_wanted()
 {
-
-bool advise_huge_pages()
-{
-#if defined(CITYLOD_REPLACE_OPERATORS)
-    // A user who set glibc's own switch gets glibc's behaviour, which also covers malloc.
-    const char* tunables = std::getenv("GLIBC_TUNABLES");
-    if (tunables != nullptr &&
-        std::string(tunables).find("glibc.malloc.hugetlb") != std::string::npos)
-    {
-        return false;
-    }
+#if defined(__linux__) && defined(__GLIBC__) && !defined(CITYLOD_SANITIZED)
     if (const char* choice = std::getenv("CITYLOD_HUGE_PAGES");
         choice != nullptr && std::string(choice) == "0")
     {
         return false;
     }
-    // "always [madvise] never": advice matters only in madvise mode; "always" needs none.
+    // Set by the user (whatever the value), or by the start that led here.
+    if (const char* tunables = std::getenv("GLIBC_TUNABLES");
+        tunables != nullptr && std::string(tunables).find(kTunable) != std::string::npos)
+    {
+        return false;
+    }
+    // "always [madvise] never": with "always" every process has them already, with "never" none.
     std::ifstream mode("/sys/kernel/mm/transparent_hugepage/enabled");
     std::string line;
     std::getline(mode, line);
-    const bool wanted = line.find("[madvise]") != std::string::npos;
-    g_advise.store(wanted, std::memory_order_relaxed);
-    return wanted;
+    return line.find("[madvise]") != std::string::npos;
 #else
+    // Sanitizers bring their own allocator, which ignores glibc's tunables.
     return false;
 #endif
 }
 
-}  // namespace citylod::cli
-
-#if defined(CITYLOD_REPLACE_OPERATORS)
-
-void* operator new(std::size_t size)
+void restart_with_huge_pages(char** argv)
 {
-    return allocate(size);
-}
-
-void* operator new[](std::size_t size)
-{
-    return allocate(size);
-}
-
-void* operator new(std::size_t size, const std::nothrow_t& /*tag*/) noexcept
-{
-    try
+#if defined(__linux__)
+    if (!huge_pages_wanted())
     {
-        return allocate(size);
+        return;
     }
-    catch (const std::bad_alloc&)
+    const char* previous = std::getenv("GLIBC_TUNABLES");
+    const std::string saved = previous != nullptr ? previous : "";
+    const std::string tunables =
+        (saved.empty() ? std::string() : saved + ":") + std::string(kTunable) + "=1";
+    if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0)
     {
-        return nullptr;
+        return;
     }
-}
-
-void* operator new[](std::size_t size, const std::nothrow_t& /*tag*/) noexcept
-{
-    try
+    execv("/proc/self/exe", argv);
+    // Only reached when the start failed (no /proc, say): go on as started, without huge pages.
+    if (previous != nullptr)
     {
-        return allocate(size);
+        setenv("GLIBC_TUNABLES", saved.c_str(), 1);
     }
-    catch (const std::bad_alloc&)
+    else
     {
-        return nullptr;
+        unsetenv("GLIBC_TUNABLES");
     }
-}
-
-void operator delete(void* block) noexcept
-{
-    std::free(block);
-}
-
-void operator delete[](void* block) noexcept
-{
-    std::free(block);
-}
-
-void operator delete(void* block, std::size_t /*size*/) noexcept
-{
-    std::free(block);
-}
-
-void operator delete[](void* block, std::size_t /*size*/) noexcept
-{
-    std::free(block);
-}
-
-void operator delete(void* block, const std::nothrow_t& /*tag*/) noexcept
-{
-    std::free(block);
-}
-
-void operator delete[](void* block, const std::nothrow_t& /*tag*/) noexcept
-{
-    std::free(block);
-}
-
+#else
+    (void)argv;
 #endif
+}
+
+}  // namespace citylod::cli

@@ -3,9 +3,14 @@
 namespace citylod::cli
 {
 
-//! From now on, blocks of 4 MB and more that operator new hands out are advised to the kernel as
-//! transparent huge pages (huge_pages.cpp says why). True when the advice is on: the kernel is in
-//! madvise mode, the user has not set glibc's own hugetlb tunable, and CITYLOD_HUGE_PAGES is not 0.
-bool advise_huge_pages();
+//! True when a restart would give the heap transparent huge pages: Linux with glibc, no sanitizer,
+//! the kernel in madvise mode, CITYLOD_HUGE_PAGES is not 0 and GLIBC_TUNABLES does not already name
+//! glibc.malloc.hugetlb (the user's choice, or this process is the restart).
+[[nodiscard]] bool huge_pages_wanted();
+
+//! When huge_pages_wanted(), starts this program again with the same arguments and environment
+//! plus glibc.malloc.hugetlb=1 in GLIBC_TUNABLES (huge_pages.cpp says why); returns only when it
+//! does not. Call it first thing in main, before any thread or open file exists.
+void restart_with_huge_pages(char** argv);
 
 }  // namespace citylod::cli

@@ -1,8 +1,11 @@
 // citylod: feature-preserving simplification of city meshes into georeferenced building LODs.
 
+#include <algorithm>
+#include <array>
 #include <csignal>
 #include <cstdlib>
 #include <exception>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -12,6 +15,7 @@
 #include "cli.h"
 #include "cluster.h"
 #include "commands.h"
+#include "huge_pages.h"
 
 namespace
 {
@@ -40,10 +44,31 @@ void setup_logging(int verbosity, bool quiet)
     spdlog::set_default_logger(logger);
 }
 
+// The subcommands that read or make meshes of any size. The others finish in less than the 0.1 s a
+// restart for huge pages costs (restart_with_huge_pages), so they are not restarted.
+bool handles_large_meshes(int argc, char** argv)
+{
+    constexpr std::array<std::string_view, 8> kLarge{"convert", "eval",    "filter",   "gen",
+                                                     "run",     "segment", "simplify", "split"};
+    for (int i = 1; i < argc; ++i)
+    {
+        const std::string_view argument(argv[i]);
+        if (!argument.starts_with('-'))  // the global options take no value: this is the command
+        {
+            return std::find(kLarge.begin(), kLarge.end(), argument) != kLarge.end();
+        }
+    }
+    return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
 {
+    if (handles_large_meshes(argc, argv))
+    {
+        citylod::cli::restart_with_huge_pages(argv);
+    }
     // Over a file-size limit (ulimit -f, batch schedulers) a write fails with EFBIG instead of the
     // process dying mid-write: the atomic writers then remove their temporary file and report.
     std::signal(SIGXFSZ, SIG_IGN);

@@ -1,10 +1,6 @@
-#include "huge_pages.h"
-
-#include <cstdint>
-#include <cstdlib>
+#include <array>
+#include <cstdio>
 #include <fstream>
-#include <memory>
-#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -36,29 +32,24 @@ bool sanitized_build()
 #endif
 }
 
-// The kernel's flags of the mapping that holds \p address ("hg": advised for huge pages).
-std::string mapping_flags(const void* address)
+// What the probe reports when started with \p environment (shell assignments) before its name.
+std::string probe(const std::string& environment)
 {
-    const auto target = reinterpret_cast<std::uintptr_t>(address);
-    std::ifstream smaps("/proc/self/smaps");
-    std::string line;
-    bool inside = false;
-    while (std::getline(smaps, line))
+    const std::string command =
+        "env -u GLIBC_TUNABLES -u CITYLOD_HUGE_PAGES " + environment + " " + CITYLOD_PROBE;
+    std::FILE* pipe = popen(command.c_str(), "r");
+    if (pipe == nullptr)
     {
-        std::uintptr_t begin = 0;
-        std::uintptr_t end = 0;
-        char dash = 0;
-        std::istringstream range(line);
-        if (range >> std::hex >> begin >> dash >> end && dash == '-')
-        {
-            inside = begin <= target && target < end;
-        }
-        else if (inside && line.rfind("VmFlags:", 0) == 0)
-        {
-            return line;
-        }
+        return "cannot start " + command;
     }
-    return {};
+    std::string output;
+    std::array<char, 256> buffer{};
+    while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr)
+    {
+        output += buffer.data();
+    }
+    pclose(pipe);
+    return output;
 }
 
 class HugePages : public ::testing::Test
@@ -68,35 +59,32 @@ protected:
     {
         if (sanitized_build())
         {
-            GTEST_SKIP() << "sanitizer builds keep the sanitizer's operator new";
+            GTEST_SKIP() << "sanitizer builds have their own allocator: no restart";
         }
-        unsetenv("CITYLOD_HUGE_PAGES");
-        unsetenv("GLIBC_TUNABLES");
+        if (!kernel_in_madvise_mode())
+        {
+            GTEST_SKIP() << "transparent huge pages are not in madvise mode here";
+        }
     }
 };
 
-TEST_F(HugePages, ALargeBlockIsAdvisedWhenTheKernelWaitsForAdvice)
+TEST_F(HugePages, TheRestartedProgramGetsAdvisedHeapBlocks)
 {
-    if (!kernel_in_madvise_mode())
-    {
-        GTEST_SKIP() << "transparent huge pages are not in madvise mode here";
-    }
-    ASSERT_TRUE(citylod::cli::advise_huge_pages());
-    constexpr std::size_t kSize = std::size_t{64} << 20;
-    const auto block = std::make_unique<char[]>(kSize);
-    EXPECT_NE(mapping_flags(block.get() + kSize / 2).find(" hg"), std::string::npos)
-        << mapping_flags(block.get() + kSize / 2);
+    EXPECT_EQ(probe(""), "tunables=glibc.malloc.hugetlb=1\nadvised=1\n");
 }
 
-TEST_F(HugePages, TheUserCanTurnTheAdviceOff)
+TEST_F(HugePages, TheUsersOtherTunablesAreKept)
 {
-    setenv("CITYLOD_HUGE_PAGES", "0", 1);
-    EXPECT_FALSE(citylod::cli::advise_huge_pages());
-    unsetenv("CITYLOD_HUGE_PAGES");
-    // glibc's own switch, read at start-up, is the user's choice and takes over.
-    setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1);
-    EXPECT_FALSE(citylod::cli::advise_huge_pages());
-    unsetenv("GLIBC_TUNABLES");
+    EXPECT_EQ(probe("GLIBC_TUNABLES=glibc.malloc.arena_max=2"),
+              "tunables=glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1\nadvised=1\n");
+}
+
+TEST_F(HugePages, TheUserCanTurnThemOff)
+{
+    EXPECT_EQ(probe("CITYLOD_HUGE_PAGES=0"), "tunables=\nadvised=0\n");
+    // glibc's own switch set by the user is the user's choice, whatever its value.
+    EXPECT_EQ(probe("GLIBC_TUNABLES=glibc.malloc.hugetlb=0"),
+              "tunables=glibc.malloc.hugetlb=0\nadvised=0\n");
 }
 
 }  // namespace
