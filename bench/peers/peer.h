@@ -39,6 +39,8 @@ struct PeerResult
 
 PeerResult run_cgal(const Mesh& input, std::size_t target_vertices, bool lindstrom_turk);
 PeerResult run_meshopt(const Mesh& input, std::size_t target_vertices);
+//! One meshopt_simplify call with an index budget, no search: what a user who sets the budget pays.
+PeerResult run_meshopt_once(const Mesh& input, std::size_t target_indices);
 PeerResult run_citylod(const Mesh& input, std::size_t target_vertices, Method variant);
 
 //! Indexed triangles of a mesh (positions relative to the mesh's origin), and back.

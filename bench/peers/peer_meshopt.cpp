@@ -73,4 +73,26 @@ PeerResult run_meshopt(const Mesh& input, std::size_t target_vertices)
     return result;
 }
 
+PeerResult run_meshopt_once(const Mesh& input, std::size_t target_indices)
+{
+    PeerResult result;
+    TriangleSoup soup = to_soup(input);
+    const std::size_t vertex_count = soup.positions.size() / 3;
+    const std::vector<float> positions(soup.positions.begin(), soup.positions.end());
+    std::vector<unsigned> destination(soup.indices.size());
+    const auto start = std::chrono::steady_clock::now();
+    float error = 0.0F;
+    const std::size_t written =
+        meshopt_simplify(destination.data(), soup.indices.data(), soup.indices.size(),
+                         positions.data(), vertex_count, 3 * sizeof(float), target_indices,
+                         std::numeric_limits<float>::max(), 0, &error);
+    result.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    soup.indices.assign(destination.begin(),
+                        destination.begin() + static_cast<std::ptrdiff_t>(written));
+    result.mesh = from_soup(soup, mesh_origin(input));
+    result.ok = true;
+    return result;
+}
+
 }  // namespace citylod::peers

@@ -92,6 +92,26 @@ bool run_meshopt_whole(const std::string& input, std::size_t target)
     return true;
 }
 
+bool run_meshopt_once_whole(const std::string& input, std::size_t target)
+{
+    // The reference figure: one call, the index budget of a closed mesh of `target`
+    // vertices (about 2 faces per vertex), citylod's reader and writer around it.
+    const auto start = Clock::now();
+    auto loaded = read_mesh(input);
+    if (!loaded)
+    {
+        return false;
+    }
+    const PeerResult result = run_meshopt_once(loaded->mesh, 6 * target);
+    if (!write_mesh(result.mesh, "whole_meshopt_once.ply"))
+    {
+        return false;
+    }
+    print("meshoptimizer (one call, 6 x target indices)", seconds_since(start),
+          result.mesh.n_vertices(), result.mesh.n_faces());
+    return true;
+}
+
 bool run_cgal_whole(const std::string& input, std::size_t target)
 {
     using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -157,6 +177,7 @@ int whole_process_main(const std::vector<std::string>& args)
     }
     bool ok = run_citylod_whole(input, target, threads);
     ok = run_citylod_whole(input, target, 1) && ok;
+    ok = run_meshopt_once_whole(input, target) && ok;
     ok = run_meshopt_whole(input, target) && ok;
     if (!skip_cgal)
     {
