@@ -9,6 +9,9 @@
 #include <numbers>
 #include <utility>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 namespace citylod::detail
 {
 namespace
@@ -242,20 +245,31 @@ void CollapseEngine::requeue_refused_of(VertexHandle v, bool lost_face)
 void CollapseEngine::store_reference_normals()
 {
     reference_normal_.assign(mesh_.n_faces(), Vec3d(0.0, 0.0, 0.0));
-    for (auto f : mesh_.faces())
-    {
-        const HalfedgeHandle h = mesh_.halfedge_handle(f);
-        const Vec3d& a = point(mesh_.from_vertex_handle(h));
-        const Vec3d& b = point(mesh_.to_vertex_handle(h));
-        const Vec3d& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
-        const Vec3d n = OpenMesh::cross(b - a, c - a);
-        const double length = n.norm();
-        // A near-degenerate face's normal is rounding noise: no reference.
-        if (length > 0.0 && triangle_quality(load(a), load(b), load(c)) >= 1e-4)
+    // Each face writes its own slot, so the faces are split over the cores.
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, mesh_.n_faces(), 4096),
+        [&](const tbb::blocked_range<std::size_t>& range)
         {
-            reference_normal_[static_cast<std::size_t>(f.idx())] = n / length;
-        }
-    }
+            for (std::size_t i = range.begin(); i != range.end(); ++i)
+            {
+                const FaceHandle f(static_cast<int>(i));
+                if (mesh_.has_face_status() && mesh_.status(f).deleted())
+                {
+                    continue;
+                }
+                const HalfedgeHandle h = mesh_.halfedge_handle(f);
+                const Vec3d& a = point(mesh_.from_vertex_handle(h));
+                const Vec3d& b = point(mesh_.to_vertex_handle(h));
+                const Vec3d& c = point(mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h)));
+                const Vec3d n = OpenMesh::cross(b - a, c - a);
+                const double length = n.norm();
+                // A near-degenerate face's normal is rounding noise: no reference.
+                if (length > 0.0 && triangle_quality(load(a), load(b), load(c)) >= 1e-4)
+                {
+                    reference_normal_[i] = n / length;
+                }
+            }
+        });
 }
 
 CollapseEngine::FaceLoss CollapseEngine::face_loss(HalfedgeHandle h) const

@@ -75,19 +75,25 @@ constexpr double kMaxGeometricRadiusRatio = 10.0;
 void initial_normals(const Mesh& mesh, const detail::FilterTopology& topology,
                      std::span<detail::FaceGeometry> faces)
 {
-    for (std::size_t f = 0; f < topology.n_faces; ++f)
-    {
-        if (topology.face_alive[f] == 0)
+    // Each face writes its own slot; the reads follow the Morton order, so spread them over cores.
+    detail::for_each_block(
+        topology.n_faces,
+        [&](std::size_t begin, std::size_t end, std::size_t /*block*/)
         {
-            continue;
-        }
-        const Vec3d& n = mesh.normal(FaceHandle(static_cast<int>(topology.face_order[f])));
-        const double length2 = n.sqrnorm();
-        if (std::isfinite(length2) && std::abs(length2 - 1.0) < 1e-6)
-        {
-            faces[f].normal = n;
-        }
-    }
+            for (std::size_t f = begin; f < end; ++f)
+            {
+                if (topology.face_alive[f] == 0)
+                {
+                    continue;
+                }
+                const Vec3d& n = mesh.normal(FaceHandle(static_cast<int>(topology.face_order[f])));
+                const double length2 = n.sqrnorm();
+                if (std::isfinite(length2) && std::abs(length2 - 1.0) < 1e-6)
+                {
+                    faces[f].normal = n;
+                }
+            }
+        });
 }
 
 struct Reduced
