@@ -2,8 +2,6 @@
 
 #include <cstdlib>
 
-#include "huge_pages.h"
-
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif

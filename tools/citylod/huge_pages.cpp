@@ -5,12 +5,13 @@
 // advises every heap extension, thread arena and mapped block. A mesh of a million faces lives in a
 // few dozen arrays of tens of MB, touched once and then walked incoherently; with 4 KB pages every
 // first touch is a page fault (dear in a virtual machine) and most walks miss the TLB. On the
-// 1.37 M-face block, `simplify` took 6.6 s with the switch against 8.0-8.2 s without (2 threads).
+// 1.37 M-face block, `simplify` on 2 threads took 5-20% less time with the switch, depending on
+// the host's load (docs/decisions/0004-huge-pages-restart.md).
 //
 // The switch is read once, at start-up, so the process starts itself again with it set. Advising
 // the large blocks from a replaced operator new was tried first: it reached only part of the
 // memory (not the thread arenas' heaps, where the parallel stages allocate, nor the heap's reuse)
-// and gave 7.1-7.6 s on the same runs.
+// and gave about half the gain.
 
 #include "huge_pages.h"
 

@@ -44,8 +44,8 @@ void setup_logging(int verbosity, bool quiet)
     spdlog::set_default_logger(logger);
 }
 
-// The subcommands that read or make meshes of any size. The others finish in less than the 0.1 s a
-// restart for huge pages costs (restart_with_huge_pages), so they are not restarted.
+// The subcommands that read or make meshes of any size. The others are quick, and the restart for
+// huge pages (about 70 ms, restart_with_huge_pages) would be much of their time.
 bool handles_large_meshes(int argc, char** argv)
 {
     constexpr std::array<std::string_view, 8> kLarge{"convert", "eval",    "filter",   "gen",
