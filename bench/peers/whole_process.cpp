@@ -72,43 +72,24 @@ bool run_citylod_whole(const std::string& input, std::size_t target, int threads
     return true;
 }
 
-bool run_meshopt_whole(const std::string& input, std::size_t target)
+// meshoptimizer has no reader: it gets citylod's (the fastest here) and its writer, so only the
+// simplifier differs; \p simplify is one of its runs (peer_meshopt.cpp).
+template <class Simplify>
+bool run_meshopt_whole(const std::string& input, const char* tool, const char* output,
+                       const Simplify& simplify)
 {
-    // meshoptimizer has no reader: it gets citylod's (the fastest here), so only the simplifier
-    // differs. Its index budget for a closed mesh of V vertices is about 6 V.
     const auto start = Clock::now();
     auto loaded = read_mesh(input);
     if (!loaded)
     {
         return false;
     }
-    const PeerResult result = run_meshopt(loaded->mesh, target);
-    if (!write_mesh(result.mesh, "whole_meshopt.ply"))
+    const PeerResult result = simplify(loaded->mesh);
+    if (!write_mesh(result.mesh, output))
     {
         return false;
     }
-    print("meshoptimizer (search for the vertex budget)", seconds_since(start),
-          result.mesh.n_vertices(), result.mesh.n_faces());
-    return true;
-}
-
-bool run_meshopt_once_whole(const std::string& input, std::size_t target)
-{
-    // The reference figure: one call, the index budget of a closed mesh of `target`
-    // vertices (about 2 faces per vertex), citylod's reader and writer around it.
-    const auto start = Clock::now();
-    auto loaded = read_mesh(input);
-    if (!loaded)
-    {
-        return false;
-    }
-    const PeerResult result = run_meshopt_once(loaded->mesh, 6 * target);
-    if (!write_mesh(result.mesh, "whole_meshopt_once.ply"))
-    {
-        return false;
-    }
-    print("meshoptimizer (one call, 6 x target indices)", seconds_since(start),
-          result.mesh.n_vertices(), result.mesh.n_faces());
+    print(tool, seconds_since(start), result.mesh.n_vertices(), result.mesh.n_faces());
     return true;
 }
 
@@ -177,8 +158,16 @@ int whole_process_main(const std::vector<std::string>& args)
     }
     bool ok = run_citylod_whole(input, target, threads);
     ok = run_citylod_whole(input, target, 1) && ok;
-    ok = run_meshopt_once_whole(input, target) && ok;
-    ok = run_meshopt_whole(input, target) && ok;
+    // One call at the index budget of a closed mesh of `target` vertices (about 2 faces, so 6
+    // indices, per vertex): the reference figure. Then the search for the vertex budget.
+    ok = run_meshopt_whole(input, "meshoptimizer (one call, 6 x target indices)",
+                           "whole_meshopt_once.ply",
+                           [&](const Mesh& mesh) { return run_meshopt_once(mesh, 6 * target); }) &&
+         ok;
+    ok = run_meshopt_whole(input, "meshoptimizer (search for the vertex budget)",
+                           "whole_meshopt.ply",
+                           [&](const Mesh& mesh) { return run_meshopt(mesh, target); }) &&
+         ok;
     if (!skip_cgal)
     {
         ok = run_cgal_whole(input, target) && ok;
