@@ -23,15 +23,6 @@
 #include <unistd.h>
 #endif
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define CITYLOD_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
-#define CITYLOD_SANITIZED 1
-#endif
-#endif
-
 namespace citylod::cli
 {
 namespace
@@ -43,7 +34,11 @@ constexpr const char* kTunable = "glibc.malloc.hugetlb";
 
 bool huge_pages_wanted()
 {
-#if defined(__linux__) && defined(__GLIBC__) && !defined(CITYLOD_SANITIZED)
+#if defined(__linux__) && defined(__GLIBC__)
+    if (kSanitizedBuild)
+    {
+        return false;
+    }
     if (const char* choice = std::getenv("CITYLOD_HUGE_PAGES");
         choice != nullptr && std::string(choice) == "0")
     {
@@ -61,7 +56,6 @@ bool huge_pages_wanted()
     std::getline(mode, line);
     return line.find("[madvise]") != std::string::npos;
 #else
-    // Sanitizers bring their own allocator, which ignores glibc's tunables.
     return false;
 #endif
 }

@@ -3,6 +3,21 @@
 namespace citylod::cli
 {
 
+//! Built with a sanitizer: its allocator ignores glibc's tunables, so there is nothing to restart
+//! for.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr bool kSanitizedBuild = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+inline constexpr bool kSanitizedBuild = true;
+#else
+inline constexpr bool kSanitizedBuild = false;
+#endif
+#else
+inline constexpr bool kSanitizedBuild = false;
+#endif
+
 //! True when a restart would give the heap transparent huge pages: Linux with glibc, no sanitizer,
 //! the kernel in madvise mode, CITYLOD_HUGE_PAGES is not 0 and GLIBC_TUNABLES does not already name
 //! glibc.malloc.hugetlb (the user's choice, or this process is the restart).

@@ -1,3 +1,5 @@
+#include "huge_pages.h"
+
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -8,28 +10,14 @@
 namespace
 {
 
+// Read here rather than taken from huge_pages_wanted(), so that a restart that wrongly never
+// happens fails the tests instead of skipping them.
 bool kernel_in_madvise_mode()
 {
     std::ifstream mode("/sys/kernel/mm/transparent_hugepage/enabled");
     std::string line;
     std::getline(mode, line);
     return line.find("[madvise]") != std::string::npos;
-}
-
-bool sanitized_build()
-{
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-    return true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
-    return true;
-#else
-    return false;
-#endif
-#else
-    return false;
-#endif
 }
 
 // What the probe reports when started with \p environment (shell assignments) before its name.
@@ -57,7 +45,7 @@ class HugePages : public ::testing::Test
 protected:
     void SetUp() override
     {
-        if (sanitized_build())
+        if (citylod::cli::kSanitizedBuild)
         {
             GTEST_SKIP() << "sanitizer builds have their own allocator: no restart";
         }
