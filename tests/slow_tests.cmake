@@ -10,6 +10,7 @@ set(citylod_slow_tests
     Shapes/SimplifyShapes.OutputIsValidAndCloseToTheTruth/block
     SimplifyBlock.TwiceThePlanesKeepsEveryPlaneAndTheGroundCorners
     SimplifyBlock.AtTwentyPercentNoiseTheDefaultTargetKeepsEveryPlane
+    SimplifyBlock.TwiceThePlanesKeepsTheGroundCornersUnderHeavyNoise
     SimplifyTower.AnExplicitTargetIsReachedWithBothPlanes
     SimplifyTower.AnExplicitTargetIsReachedWithBothPlanesUnderNoise
     Files/RealCityJson.DensifiedBuildingsLieOnTheirTruthPlanes/zurich

@@ -410,15 +410,22 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
                 continue;
             }
             const Vec3d p = edge_state_[ei].placement;
-            HalfedgeHandle blocking;
-            const HalfedgeHandle h = check(e, p, &blocking);
+            Blockers blockers;
+            HalfedgeHandle h = check(e, p, &blockers);
             if (!h.is_valid())
             {
-                if (!(blocking.is_valid() && flip_blocking_edge(blocking)))
+                if (blockers.turned.is_valid() && flip_for_collapse(e, p, blockers.turned))
                 {
-                    defer(e);
+                    h = collapse_halfedge(e);
                 }
-                continue;
+                else
+                {
+                    if (!(blockers.far_edge.is_valid() && flip_blocking_edge(blockers.far_edge)))
+                    {
+                        defer(e);
+                    }
+                    continue;
+                }
             }
             const Quadric q =
                 quadric(mesh_.from_vertex_handle(h)) + quadric(mesh_.to_vertex_handle(h));

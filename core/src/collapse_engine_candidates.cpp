@@ -126,7 +126,10 @@ void CollapseEngine::accumulate_quadrics()
             const Vec3d a = mesh_.point(mesh_.from_vertex_handle(h));
             const Vec3d b = mesh_.point(mesh_.to_vertex_handle(h));
             const Vec3d edge = b - a;
-            Vec3d n = OpenMesh::cross(edge, mesh_.calc_face_normal(f));
+            const int r = use_structure_ ? face_region(f) : -1;
+            Vec3d n = OpenMesh::cross(
+                edge, r >= 0 ? structure_.regions[static_cast<std::size_t>(r)].plane.normal
+                             : mesh_.calc_face_normal(f));
             const double length = n.norm();
             if (!(length > 0.0))
             {

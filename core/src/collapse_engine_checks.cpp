@@ -10,7 +10,7 @@
 namespace citylod::detail
 {
 CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec3d& p,
-                                                     HalfedgeHandle* blocking) const
+                                                     Blockers* blockers) const
 {
     // Every surviving face around from or to is (moved, a, b) with a, b its other corners in order;
     // it becomes (p, a, b). Qualities are compared squared, normal angles through squared dot
@@ -48,9 +48,9 @@ CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec
                 if (!(area_after > 0.0) || quality_after < kMinQuality * kMinQuality)
                 {
                     refused = true;
-                    if (blocking != nullptr)
+                    if (blockers != nullptr)
                     {
-                        *blocking = mesh_.next_halfedge_handle(g);
+                        blockers->far_edge = mesh_.next_halfedge_handle(g);
                     }
                     return;
                 }
@@ -73,6 +73,10 @@ CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec
                         cos_limit >= 0.0 ? (d < 0.0 || d * d < bound) : (d < 0.0 && d * d > bound);
                     if (refused)
                     {
+                        if (blockers != nullptr)
+                        {
+                            blockers->turned = g;
+                        }
                         return;
                     }
                 }
@@ -110,7 +114,7 @@ CollapseEngine::Validity CollapseEngine::faces_after(HalfedgeHandle h, const Vec
     return worst_after < worst_before ? Validity::sliver : Validity::ok;
 }
 
-HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p, HalfedgeHandle* blocking)
+HalfedgeHandle CollapseEngine::collapse_halfedge(EdgeHandle e) const
 {
     // The link condition is symmetric in the two directions, so the edge's first halfedge is
     // collapsed: its to-vertex survives at p. In a chunk a locked end survives under its own
@@ -120,6 +124,12 @@ HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p, HalfedgeHandl
     {
         h = mesh_.opposite_halfedge_handle(h);
     }
+    return h;
+}
+
+HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p, Blockers* blockers)
+{
+    const HalfedgeHandle h = collapse_halfedge(e);
     if (!link_.ok(mesh_, h))
     {
         ++report_.rejected.topology;
@@ -134,7 +144,7 @@ HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p, HalfedgeHandl
             return HalfedgeHandle();
         }
     }
-    switch (faces_after(h, p, blocking))
+    switch (faces_after(h, p, blockers))
     {
         case Validity::ok:
             break;
@@ -148,35 +158,24 @@ HalfedgeHandle CollapseEngine::check(EdgeHandle e, const Vec3d& p, HalfedgeHandl
     return h;
 }
 
-bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
+bool CollapseEngine::flip_stays_in_region(HalfedgeHandle h, const EdgeQuad& quad) const
 {
-    // h = (a -> b) in face f = (a, b, c), its opposite in g = (b, a, d); the flip makes (a, d, c)
-    // and (b, c, d). Only inside one planar region, whose faces lie on its plane up to the
-    // filtered noise, so the surface moves by no more than that, and only when the pair is not
-    // locally Delaunay (the angles at c and d sum to more than pi), so that flips cannot undo
-    // each other.
+    // Only inside one planar region, whose faces lie on its plane up to the filtered noise, so the
+    // surface moves by no more than that.
     const EdgeHandle e = mesh_.edge_handle(h);
-    if (!use_structure_ || report_.blocking_flips >= mesh_.n_edges() || mesh_.is_boundary(e) ||
-        !mesh_.is_flip_ok(e))
+    if (!use_structure_ || mesh_.is_boundary(e) || !mesh_.is_flip_ok(e))
     {
         return false;
     }
-    const FaceHandle f = mesh_.face_handle(h);
-    const FaceHandle g = mesh_.face_handle(mesh_.opposite_halfedge_handle(h));
-    const int region = face_region(f);
-    if (region < 0 || face_region(g) != region)
+    const int region = face_region(mesh_.face_handle(h));
+    if (region < 0 || face_region(mesh_.face_handle(mesh_.opposite_halfedge_handle(h))) != region)
     {
         return false;
     }
-    const EdgeQuad quad = edge_quad(mesh_, h);
     const V3 a = load(point(quad.a));
     const V3 b = load(point(quad.b));
     const V3 c = load(point(quad.c));
     const V3 d = load(point(quad.d));
-    if (corner_angle(c, a, b) + corner_angle(d, a, b) <= std::numbers::pi + 1e-9)
-    {
-        return false;
-    }
     const V3 left = cross(d - a, c - a);
     const V3 right = cross(c - b, d - b);
     if (triangle_quality(a, d, c) < kMinQuality || triangle_quality(b, c, d) < kMinQuality ||
@@ -186,13 +185,96 @@ bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
         return false;
     }
     const auto corners = quad.corners();
-    if (std::any_of(corners.begin(), corners.end(), [&](VertexHandle v) { return is_frozen(v); }))
+    return std::none_of(corners.begin(), corners.end(),
+                        [&](VertexHandle v) { return is_frozen(v); });
+}
+
+bool CollapseEngine::flip_blocking_edge(HalfedgeHandle h)
+{
+    // h = (a -> b) in face f = (a, b, c), its opposite in g = (b, a, d); the flip makes (a, d, c)
+    // and (b, c, d). Only when the pair is not locally Delaunay (the angles at c and d sum to more
+    // than pi), so that flips cannot undo each other.
+    if (report_.blocking_flips >= mesh_.n_edges())
+    {
+        return false;
+    }
+    const EdgeQuad quad = edge_quad(mesh_, h);
+    if (corner_angle(load(point(quad.c)), load(point(quad.a)), load(point(quad.b))) +
+                corner_angle(load(point(quad.d)), load(point(quad.a)), load(point(quad.b))) <=
+            std::numbers::pi + 1e-9 ||
+        !flip_stays_in_region(h, quad))
     {
         return false;
     }
     flip_and_requeue(h, quad);
     ++report_.blocking_flips;
     return true;
+}
+
+bool CollapseEngine::quad_is_settled(HalfedgeHandle h, const EdgeQuad& quad) const
+{
+    // The flips that free a wall's foot are wanted late, among the big faces of a facade the
+    // collapses have already flattened onto its plane. Among the small faces of a noisy patch
+    // they traded one fold for another (the 30%-noise block's half-way LOD kept 3 turned faces
+    // instead of 1) and moved the round tower's and dome's facets about.
+    constexpr double kMinAreaInSquaredEdges = 4.0;
+    const Plane& plane =
+        structure_.regions[static_cast<std::size_t>(face_region(mesh_.face_handle(h)))].plane;
+    const auto corners = quad.corners();
+    if (!std::all_of(corners.begin(), corners.end(),
+                     [&](VertexHandle v) {
+                         return std::abs(OpenMesh::dot(plane.normal, point(v)) + plane.d) <=
+                                region_tolerance_m_;
+                     }))
+    {
+        return false;
+    }
+    const V3 a = load(point(quad.a));
+    const V3 b = load(point(quad.b));
+    const V3 c = load(point(quad.c));
+    const V3 d = load(point(quad.d));
+    // Twice the areas of the two faces after the flip, squared.
+    const double min_twice_area = 2.0 * kMinAreaInSquaredEdges * mean_edge_m_ * mean_edge_m_;
+    const double bound = min_twice_area * min_twice_area;
+    return sqrnorm(cross(d - a, c - a)) >= bound && sqrnorm(cross(c - b, d - b)) >= bound;
+}
+
+bool CollapseEngine::flip_for_collapse(EdgeHandle e, const Vec3d& p, HalfedgeHandle turned)
+{
+    // turned = (moved -> a) in the face (moved, a, b) the collapse would turn over. A vertex on a
+    // wall's foot line, fanned to the corners of a roof step, cannot slide along the line: the
+    // face over the step's edge turns whichever way it goes. Flipping one of that face's edges at
+    // the moved vertex, inside the face's region, takes the step's corner out of the fan. The flip
+    // is kept only when the collapse then passes, and the collapse is made at once, so flips
+    // cannot undo each other.
+    if (report_.blocking_flips >= mesh_.n_edges())
+    {
+        return false;
+    }
+    const HalfedgeHandle candidates[2] = {turned, mesh_.prev_halfedge_handle(turned)};
+    for (const HalfedgeHandle h : candidates)
+    {
+        const EdgeQuad quad = edge_quad(mesh_, h);
+        if (!flip_stays_in_region(h, quad) || !quad_is_settled(h, quad))
+        {
+            continue;
+        }
+        const EdgeHandle flipped = mesh_.edge_handle(h);
+        mesh_.flip(flipped);
+        const HalfedgeHandle collapsed = collapse_halfedge(e);
+        if (link_.ok(mesh_, collapsed) && faces_after(collapsed, p) == Validity::ok)
+        {
+            for (const VertexHandle v : quad.corners())
+            {
+                for_each_outgoing(mesh_, v,
+                                  [&](HalfedgeHandle k) { mark_stale(mesh_.edge_handle(k)); });
+            }
+            ++report_.blocking_flips;
+            return true;
+        }
+        mesh_.flip(flipped);
+    }
+    return false;
 }
 
 void CollapseEngine::flip_and_requeue(HalfedgeHandle h, const EdgeQuad& quad)

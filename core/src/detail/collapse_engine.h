@@ -197,15 +197,32 @@ private:
     // the cheapest, false when it went back into the heap at its cost or was deferred (no valid
     // placement: the refusal is counted).
     [[nodiscard]] bool refresh(EdgeHandle e);
+    // What made a collapse fail its face checks: the far edge of a face it would make degenerate,
+    // or the halfedge (moved -> a) of a face (moved, a, b) it would turn over.
+    struct Blockers
+    {
+        HalfedgeHandle far_edge;
+        HalfedgeHandle turned;
+    };
+    // The halfedge a collapse of e takes (its to-vertex survives).
+    [[nodiscard]] HalfedgeHandle collapse_halfedge(EdgeHandle e) const;
     // Returns the halfedge to collapse (its to-vertex survives) or an invalid handle, counting the
-    // refusal.
-    // \p blocking, when given, gets the far edge of a face the collapse would make degenerate.
-    [[nodiscard]] HalfedgeHandle check(EdgeHandle e, const Vec3d& p,
-                                       HalfedgeHandle* blocking = nullptr);
+    // refusal; \p blockers, when given, gets what refused it.
+    [[nodiscard]] HalfedgeHandle check(EdgeHandle e, const Vec3d& p, Blockers* blockers = nullptr);
     // A collapse refused because a face would degenerate (a vertex of a thin fan whose far edge
     // its neighbours' collapses left nearly straight) is unblocked by flipping that far edge, when
     // both its faces are of one region and not locally Delaunay. Returns whether it flipped.
     [[nodiscard]] bool flip_blocking_edge(HalfedgeHandle h);
+    // A collapse refused because a face would turn over is unblocked by flipping one of that
+    // face's edges at the moved vertex, inside its region, when the collapse then passes; the flip
+    // is undone otherwise. Returns whether it flipped (the collapse is then valid at p).
+    [[nodiscard]] bool flip_for_collapse(EdgeHandle e, const Vec3d& p, HalfedgeHandle turned);
+    // Whether flipping h's edge (its two faces make \p quad) keeps both faces inside their one
+    // region: not turned, not leaning off the plane, not degenerate, no frozen corner.
+    [[nodiscard]] bool flip_stays_in_region(HalfedgeHandle h, const EdgeQuad& quad) const;
+    // Whether the quad of h's two faces lies on their region's plane (every corner within the
+    // region tolerance) and both faces after the flip are big (four squared mean edges).
+    [[nodiscard]] bool quad_is_settled(HalfedgeHandle h, const EdgeQuad& quad) const;
     // When the rounds run dry before the target: flips the long edge of every cap (a face with a
     // corner over 150 degrees) whose flip keeps the orientation and improves both faces; caps
     // along contour lines and corner clusters block every collapse around them. Returns the
@@ -222,7 +239,7 @@ private:
         sliver,
     };
     [[nodiscard]] Validity faces_after(HalfedgeHandle h, const Vec3d& p,
-                                       HalfedgeHandle* blocking = nullptr) const;
+                                       Blockers* blockers = nullptr) const;
     void apply(HalfedgeHandle h, const Vec3d& p, double error_m);
     [[nodiscard]] bool reached(std::size_t target) const;
     [[nodiscard]] LodSnapshot snapshot(std::size_t target, bool was_reached);

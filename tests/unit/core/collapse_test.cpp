@@ -313,6 +313,33 @@ TEST(SimplifyBlock, AtTwentyPercentNoiseTheDefaultTargetKeepsEveryPlane)
     }
 }
 
+// The peer benchmark's block at 20% and 30% noise (seed 1) used to lose a ground corner at exactly
+// 2 x planes (Hausdorff 7 m, ratios 5.1 and 7.4 to CGAL's Lindstrom-Turk). Two vertices were stuck:
+// one in the middle of the ground's straight border, pinned by border planes taken across its
+// noisy faces (now across its region's plane, CollapseEngine::accumulate_quadrics), and one on a
+// wall's foot line fanned to a roof step's corners, where any slide along the line turned a face
+// over (now unblocked by a flip inside the wall, CollapseEngine::flip_for_collapse).
+TEST(SimplifyBlock, TwiceThePlanesKeepsTheGroundCornersUnderHeavyNoise)
+{
+    for (const double noise : {0.2, 0.3})
+    {
+        const auto b = synth::make_building(
+            {.shape = Shape::block, .edge_length_m = 0.4, .noise_ratio = noise, .seed = 1});
+        Mesh mesh = b.noisy;
+        SimplifyParams params;
+        params.collapse.target_vertices = 2 * b.planes.size();
+        const auto report = simplify(mesh, params);
+        ASSERT_TRUE(report.ok()) << report.status.detail;
+        EXPECT_EQ(testing::validity_problem(mesh), "");
+        EXPECT_EQ(mesh.n_vertices(), 2 * b.planes.size()) << "noise " << noise;
+        EXPECT_EQ(truth_planes_present(b, mesh), b.planes.size()) << "noise " << noise;
+        const auto error = measure_surface_error(b.clean, mesh);
+        ASSERT_TRUE(error.ok()) << error.status.detail;
+        EXPECT_LT(error->hausdorff, 2.0 * b.mean_edge_length_m) << "noise " << noise;
+        EXPECT_LT(error->mean_symmetric, 0.05 * b.mean_edge_length_m) << "noise " << noise;
+    }
+}
+
 // A round tower is segmented into a dozen wall facets. Down to the bench's budget of 8 vertices
 // (2 x its 2 true planes, floor 4) the loop used to run dry with vertices stuck on the facets'
 // contour lines (caps along a line, corner clusters of folded faces): it ended at 51 vertices at

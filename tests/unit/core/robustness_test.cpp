@@ -8,8 +8,8 @@
 //   which may not grow: the collapse removes the faces still turned over when it ends
 //   (CollapseParams::remove_turned_faces, core/src/collapse_engine_repair.cpp), within its largest
 //   quadric error or, for folds, by the collapse or edge flip that moves the surface least (by
-//   0.35 mean edges at most). Left: 3 faces in the final outputs of 3 cases (the tower at 30%
-//   noise, building.off and b9_mesh) and 19 in the half-way LODs of 9 cases, whose every removal
+//   0.35 mean edges at most). Left: 2 faces in the final outputs of 2 cases (the tower at 30%
+//   noise and b9_mesh) and 19 in the half-way LODs of 9 cases, whose every removal
 //   would move the surface further, turn or flatten another face, or fail the link condition;
 // - DISABLED_FilterAndSegmentTurnNoFaceOver: the same for the intermediate meshes of filter and
 //   segment. Not guaranteed: the filter's fold guard keeps eq. (5) from turning a face over
@@ -345,7 +345,7 @@ TEST_P(StagesOnRealMeshes, EveryStageKeepsAValidMesh)
 // it cannot remove yet (see the top of the file): no more than their known count.
 TEST_P(StagesOnRealMeshes, OutputTurnsNoFaceOverBeyondTheKnownFolds)
 {
-    static const std::map<std::string, std::size_t> known = {{"building", 1}, {"b9_mesh", 1}};
+    static const std::map<std::string, std::size_t> known = {{"b9_mesh", 1}};
     const std::string stem = std::filesystem::path(GetParam()).stem().string();
     const std::size_t allowed = known.contains(stem) ? known.at(stem) : 0U;
     run_stages_on_file(
