@@ -2,6 +2,7 @@
 
 #include <array>
 #include <numbers>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -267,27 +268,34 @@ class SimplifyShapes : public ::testing::TestWithParam<Shape>
 };
 
 // The truth of the block (four touching houses on a ground sheet with an open border) needs
-// exactly 2 x planes vertices. Refused edges that their neighbours' collapses made valid again
-// used to wait for the heap to run dry while corner cuts of 3.5-4 m went first: three of the
-// ground's four corners were lost (Hausdorff 7 m, 8-11 of 12 planes).
+// exactly 2 x planes vertices: at that budget every plane and every corner must stay.
+void expect_block_keeps_its_corners_at_twice_the_planes(double noise, std::uint64_t seed)
+{
+    const auto b = synth::make_building(
+        {.shape = Shape::block, .edge_length_m = 0.4, .noise_ratio = noise, .seed = seed});
+    Mesh mesh = b.noisy;
+    SimplifyParams params;
+    params.collapse.target_vertices = 2 * b.planes.size();
+    const auto report = simplify(mesh, params);
+    ASSERT_TRUE(report.ok()) << report.status.detail;
+    const std::string label = "noise " + std::to_string(noise) + " seed " + std::to_string(seed);
+    EXPECT_EQ(testing::validity_problem(mesh), "") << label;
+    EXPECT_EQ(mesh.n_vertices(), 2 * b.planes.size()) << label;
+    EXPECT_EQ(truth_planes_present(b, mesh), b.planes.size()) << label;
+    const auto error = measure_surface_error(b.clean, mesh);
+    ASSERT_TRUE(error.ok()) << error.status.detail;
+    EXPECT_LT(error->hausdorff, 2.0 * b.mean_edge_length_m) << label;
+    EXPECT_LT(error->mean_symmetric, 0.05 * b.mean_edge_length_m) << label;
+}
+
+// Refused edges that their neighbours' collapses made valid again used to wait for the heap to
+// run dry while corner cuts of 3.5-4 m went first: three of the ground's four corners were lost
+// (Hausdorff 7 m, 8-11 of 12 planes).
 TEST(SimplifyBlock, TwiceThePlanesKeepsEveryPlaneAndTheGroundCorners)
 {
     for (const std::uint64_t seed : {1U, 2U})
     {
-        const auto b = synth::make_building(
-            {.shape = Shape::block, .edge_length_m = 0.4, .noise_ratio = 0.1, .seed = seed});
-        Mesh mesh = b.noisy;
-        SimplifyParams params;
-        params.collapse.target_vertices = 2 * b.planes.size();
-        const auto report = simplify(mesh, params);
-        ASSERT_TRUE(report.ok()) << report.status.detail;
-        EXPECT_EQ(testing::validity_problem(mesh), "");
-        EXPECT_EQ(mesh.n_vertices(), 2 * b.planes.size()) << "seed " << seed;
-        EXPECT_EQ(truth_planes_present(b, mesh), b.planes.size()) << "seed " << seed;
-        const auto error = measure_surface_error(b.clean, mesh);
-        ASSERT_TRUE(error.ok()) << error.status.detail;
-        EXPECT_LT(error->hausdorff, 2.0 * b.mean_edge_length_m) << "seed " << seed;
-        EXPECT_LT(error->mean_symmetric, 0.05 * b.mean_edge_length_m) << "seed " << seed;
+        expect_block_keeps_its_corners_at_twice_the_planes(0.1, seed);
     }
 }
 
@@ -323,20 +331,7 @@ TEST(SimplifyBlock, TwiceThePlanesKeepsTheGroundCornersUnderHeavyNoise)
 {
     for (const double noise : {0.2, 0.3})
     {
-        const auto b = synth::make_building(
-            {.shape = Shape::block, .edge_length_m = 0.4, .noise_ratio = noise, .seed = 1});
-        Mesh mesh = b.noisy;
-        SimplifyParams params;
-        params.collapse.target_vertices = 2 * b.planes.size();
-        const auto report = simplify(mesh, params);
-        ASSERT_TRUE(report.ok()) << report.status.detail;
-        EXPECT_EQ(testing::validity_problem(mesh), "");
-        EXPECT_EQ(mesh.n_vertices(), 2 * b.planes.size()) << "noise " << noise;
-        EXPECT_EQ(truth_planes_present(b, mesh), b.planes.size()) << "noise " << noise;
-        const auto error = measure_surface_error(b.clean, mesh);
-        ASSERT_TRUE(error.ok()) << error.status.detail;
-        EXPECT_LT(error->hausdorff, 2.0 * b.mean_edge_length_m) << "noise " << noise;
-        EXPECT_LT(error->mean_symmetric, 0.05 * b.mean_edge_length_m) << "noise " << noise;
+        expect_block_keeps_its_corners_at_twice_the_planes(noise, 1);
     }
 }
 
