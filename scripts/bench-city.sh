@@ -9,6 +9,8 @@
 # faces in 16 tiles, 11.6 M faces in the tiles with the terrain)
 # BENCH_CITY_WORK=DIR puts the cities and outputs in DIR instead of out/bench-city;
 # BENCH_CITY_ROUNDS=N runs the 1- and 2-thread pair N times (default 3).
+# CITYLOD_HUGE_PAGES=0 starts both programs without the huge-page restart (docs/decisions/0004), to
+# measure what it gives; compare runs of one series only, the machine drifts between series.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
