@@ -414,11 +414,9 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
             HalfedgeHandle h = check(e, p, &blockers);
             if (!h.is_valid())
             {
-                if (blockers.turned.is_valid() && flip_for_collapse(e, p, blockers.turned))
-                {
-                    h = collapse_halfedge(e);
-                }
-                else
+                const bool unblocked =
+                    blockers.turned.is_valid() && flip_for_collapse(e, p, blockers.turned);
+                if (!unblocked)
                 {
                     if (!(blockers.far_edge.is_valid() && flip_blocking_edge(blockers.far_edge)))
                     {
@@ -426,6 +424,7 @@ CollapseReport CollapseEngine::run(std::span<const std::size_t> snapshot_vertice
                     }
                     continue;
                 }
+                h = collapse_halfedge(e);
             }
             const Quadric q =
                 quadric(mesh_.from_vertex_handle(h)) + quadric(mesh_.to_vertex_handle(h));

@@ -121,7 +121,7 @@ struct CollapseReport
     //! Collapses made without the region constraints, after they alone blocked an explicit target.
     std::size_t relaxed_collapses = 0;
     //! Edges flipped inside a planar region to unblock a collapse refused because a face would
-    //! degenerate (docs/collapse.md, Validity checks).
+    //! degenerate or turn over (docs/collapse.md, Validity checks).
     std::size_t blocking_flips = 0;
     //! Long edges of caps flipped after the loop ran dry before the target, and the collapses
     //! that followed (docs/collapse.md, "When the loop gets stuck").
