@@ -216,19 +216,9 @@ bool CollapseEngine::quad_is_settled(HalfedgeHandle h, const EdgeQuad& quad) con
     // The flips that free a wall's foot are wanted late, among the big faces of a facade the
     // collapses have already flattened onto its plane. Among the small faces of a noisy patch
     // they traded one fold for another (the 30%-noise block's half-way LOD kept 3 turned faces
-    // instead of 1) and moved the round tower's and dome's facets about.
+    // instead of 1) and moved the round tower's and dome's facets about. The area bound comes
+    // first: it is the cheapest test, and it refuses nearly every quad before the late collapses.
     constexpr double kMinAreaInSquaredEdges = 4.0;
-    const Plane& plane =
-        structure_.regions[static_cast<std::size_t>(face_region(mesh_.face_handle(h)))].plane;
-    const auto corners = quad.corners();
-    if (!std::all_of(corners.begin(), corners.end(),
-                     [&](VertexHandle v) {
-                         return std::abs(OpenMesh::dot(plane.normal, point(v)) + plane.d) <=
-                                region_tolerance_m_;
-                     }))
-    {
-        return false;
-    }
     const V3 a = load(point(quad.a));
     const V3 b = load(point(quad.b));
     const V3 c = load(point(quad.c));
@@ -236,7 +226,22 @@ bool CollapseEngine::quad_is_settled(HalfedgeHandle h, const EdgeQuad& quad) con
     // Twice the areas of the two faces after the flip, squared.
     const double min_twice_area = 2.0 * kMinAreaInSquaredEdges * mean_edge_m_ * mean_edge_m_;
     const double bound = min_twice_area * min_twice_area;
-    return sqrnorm(cross(d - a, c - a)) >= bound && sqrnorm(cross(c - b, d - b)) >= bound;
+    if (sqrnorm(cross(d - a, c - a)) < bound || sqrnorm(cross(c - b, d - b)) < bound)
+    {
+        return false;
+    }
+    const int region = face_region(mesh_.face_handle(h));
+    if (region < 0)
+    {
+        return false;
+    }
+    const Plane& plane = structure_.regions[static_cast<std::size_t>(region)].plane;
+    const auto corners = quad.corners();
+    return std::all_of(corners.begin(), corners.end(),
+                       [&](VertexHandle v) {
+                           return std::abs(OpenMesh::dot(plane.normal, point(v)) + plane.d) <=
+                                  region_tolerance_m_;
+                       });
 }
 
 bool CollapseEngine::flip_for_collapse(EdgeHandle e, const Vec3d& p, HalfedgeHandle turned)
@@ -255,7 +260,7 @@ bool CollapseEngine::flip_for_collapse(EdgeHandle e, const Vec3d& p, HalfedgeHan
     for (const HalfedgeHandle h : candidates)
     {
         const EdgeQuad quad = edge_quad(mesh_, h);
-        if (!flip_stays_in_region(h, quad) || !quad_is_settled(h, quad))
+        if (!quad_is_settled(h, quad) || !flip_stays_in_region(h, quad))
         {
             continue;
         }
@@ -264,11 +269,7 @@ bool CollapseEngine::flip_for_collapse(EdgeHandle e, const Vec3d& p, HalfedgeHan
         const HalfedgeHandle collapsed = collapse_halfedge(e);
         if (link_.ok(mesh_, collapsed) && faces_after(collapsed, p) == Validity::ok)
         {
-            for (const VertexHandle v : quad.corners())
-            {
-                for_each_outgoing(mesh_, v,
-                                  [&](HalfedgeHandle k) { mark_stale(mesh_.edge_handle(k)); });
-            }
+            requeue_around(quad);
             ++report_.blocking_flips;
             return true;
         }
@@ -280,6 +281,11 @@ bool CollapseEngine::flip_for_collapse(EdgeHandle e, const Vec3d& p, HalfedgeHan
 void CollapseEngine::flip_and_requeue(HalfedgeHandle h, const EdgeQuad& quad)
 {
     mesh_.flip(mesh_.edge_handle(h));
+    requeue_around(quad);
+}
+
+void CollapseEngine::requeue_around(const EdgeQuad& quad)
+{
     // Every edge of the two faces changed a neighbour: evaluated again, refused ones included.
     for (const VertexHandle v : quad.corners())
     {

@@ -220,8 +220,9 @@ private:
     // Whether flipping h's edge (its two faces make \p quad) keeps both faces inside their one
     // region: not turned, not leaning off the plane, not degenerate, no frozen corner.
     [[nodiscard]] bool flip_stays_in_region(HalfedgeHandle h, const EdgeQuad& quad) const;
-    // Whether the quad of h's two faces lies on their region's plane (every corner within the
-    // region tolerance) and both faces after the flip are big (four squared mean edges).
+    // Whether both faces after flipping h's edge are big (four squared mean edges) and the quad of
+    // h's two faces lies on the plane of h's face's region (every corner within the region
+    // tolerance). False for an ungrouped face.
     [[nodiscard]] bool quad_is_settled(HalfedgeHandle h, const EdgeQuad& quad) const;
     // When the rounds run dry before the target: flips the long edge of every cap (a face with a
     // corner over 150 degrees) whose flip keeps the orientation and improves both faces; caps
@@ -232,6 +233,8 @@ private:
     void mark_all_stale();
     // Flips h's edge, whose two faces make \p quad, and queues the edges around its corners again.
     void flip_and_requeue(HalfedgeHandle h, const EdgeQuad& quad);
+    // Queues the edges around the four corners of a flipped \p quad again.
+    void requeue_around(const EdgeQuad& quad);
     enum class Validity
     {
         ok,
