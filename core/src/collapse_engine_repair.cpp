@@ -7,10 +7,10 @@
 // edge of such a face into one of its ends removes it and its neighbour across that edge without
 // moving any other vertex; it is applied only when no other face turns over or degenerates.
 //
-// A fold turned by more than 90 degrees whose every such collapse would exceed the collapse's
-// largest quadric error (a crease vertex removed, or an LOD taken before costly collapses began)
-// gets a second chance: the collapse or edge flip that moves the surface around it least, within
-// 0.35 mean edges (docs/reliability.md, geometry robustness).
+// A turned face whose every such collapse would exceed the collapse's largest quadric error (a
+// crease vertex removed, or an LOD taken before costly collapses began) gets a second chance: the
+// collapse or edge flip that moves the surface around it least, within half a mean edge
+// (docs/reliability.md, geometry robustness).
 
 #include <algorithm>
 #include <array>
@@ -26,12 +26,13 @@ namespace citylod::detail
 namespace
 {
 
-// How far a fold's second-chance repair may move the surface, in mean edges. Chosen by us on the
-// robustness test's 63 cases (docs/reliability.md): against a quarter edge, 0.35 removes 2 more
-// folds from the final outputs and 4 from the half-way LODs, leaves every Hausdorff distance
-// unchanged or lower and costs at most 2.9% of mean error (half-way LODs; final outputs 0.6% at
-// most); half an edge removes 1 more but costs the noisy block's output 11% of mean error.
-constexpr double kFoldMoveRatio = 0.35;
+// How far a turned face's second-chance repair may move the surface, in mean edges. Chosen by us
+// on the robustness test's 63 cases (docs/reliability.md): with the second chance open to every
+// turned face, 0.35 left 10 faces turned over against the truth in the outputs, 0.45 left 5, half
+// an edge 3 (against 20 with 0.35 for the faces turned past 90 degrees only) and 0.6 no fewer.
+// Half an edge keeps the final outputs' mean errors within 0.1% and costs the half-way LODs up to
+// 4% of theirs.
+constexpr double kFoldMoveRatio = 0.5;
 
 V3 face_normal(const Mesh& mesh, FaceHandle f)
 {
@@ -255,18 +256,14 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
         }
         return false;
     };
-    // The second chance, for folds turned by more than 90 degrees (against their region's plane,
-    // or, ungrouped, since the collapse started): the collapse or flip that moves the surface
-    // least, if within move_bound.
+    // The second chance, for every face still turned (leaning past the limit off its region's
+    // plane, or, ungrouped, turned by more than 90 degrees since the collapse started): the
+    // collapse or flip that moves the surface least, if within move_bound. A face leaning 75-90
+    // degrees off its plane is a fold too: on the tower's facets, whose planes stand up to 20
+    // degrees off the round wall, such a face stands across the wall.
     const double move_bound = kFoldMoveRatio * mean_edge_m_;
     const auto remove_fold = [&](FaceHandle f)
     {
-        const V3 n = face_normal(mesh, f);
-        const int r = mesh.property(regions, f);
-        if (use_structure_ && r >= 0 && dot(n, region_normal_[static_cast<std::size_t>(r)]) > 0.0)
-        {
-            return false;
-        }
         const HalfedgeHandle h0 = mesh.halfedge_handle(f);
         HalfedgeHandle best_collapse;
         HalfedgeHandle best_flip;

@@ -8,9 +8,10 @@
 //   which may not grow: the collapse removes the faces still turned over when it ends
 //   (CollapseParams::remove_turned_faces, core/src/collapse_engine_repair.cpp), within its largest
 //   quadric error or, for folds, by the collapse or edge flip that moves the surface least (by
-//   0.35 mean edges at most). Left: 2 faces in the final outputs of 2 cases (the tower at 30%
-//   noise and b9_mesh) and 19 in the half-way LODs of 9 cases, whose every removal
-//   would move the surface further, turn or flatten another face, or fail the link condition;
+//   half a mean edge at most). Left: 2 faces in the final outputs of 2 cases (the tower at 30%
+//   noise and b9_mesh) and 2 in the half-way LODs of 2 cases, whose every removal would move the
+//   surface further, turn or flatten another face, or fail the link condition, or which lean less
+//   than the limit off their region's plane;
 // - DISABLED_FilterAndSegmentTurnNoFaceOver: the same for the intermediate meshes of filter and
 //   segment. Not guaranteed: the filter's fold guard keeps eq. (5) from turning a face over
 //   against the input's surface in one step, but faces where creases meet (dormers, the tower's
@@ -253,12 +254,8 @@ struct KnownTurned
 
 const std::map<std::string, KnownTurned>& known_turned_faces()
 {
-    static const std::map<std::string, KnownTurned> known = {
-        {"dormers_noise30_seed1", {0, 2}}, {"dormers_noise30_seed7", {0, 1}},
-        {"tower_noise15_seed1", {0, 1}},   {"tower_noise15_seed7", {0, 2}},
-        {"tower_noise30_seed1", {1, 4}},   {"tower_noise30_seed7", {0, 6}},
-        {"dome_noise15_seed7", {0, 1}},    {"block_noise30_seed1", {0, 1}},
-        {"block_noise30_seed7", {0, 1}}};
+    static const std::map<std::string, KnownTurned> known = {{"dormers_noise30_seed7", {0, 1}},
+                                                             {"tower_noise30_seed1", {1, 1}}};
     return known;
 }
 
