@@ -24,6 +24,7 @@ set(citylod_slow_tests
 # they took 91 s of sanitizer test time.
 set(citylod_slow_test_patterns
     "OutputTurnsNoFaceOverBeyondTheKnownFolds"
+    "FinalOutputsAtTheBenchmarkBudgets"
     # The chunk path on every shape, 18 s under the sanitizers; CollapseChunks.Locked* and
     # CollapseChunks.Progress* run it there.
     "CollapseChunksOnShapes"

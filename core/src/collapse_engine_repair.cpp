@@ -9,7 +9,8 @@
 //
 // A turned face whose every such collapse would exceed the collapse's largest quadric error (a
 // crease vertex removed, or an LOD taken before costly collapses began) gets a second chance: the
-// collapse or edge flip that moves the surface around it least, within half a mean edge
+// collapse or edge flip that moves the surface around it least, within half a mean edge; then a
+// last one: a collapse of any length that leaves the faces it changes on one nearby region's plane
 // (docs/reliability.md, geometry robustness).
 
 #include <algorithm>
@@ -117,11 +118,13 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
     { return face_turned(mesh.property(regions, f), f, n); };
     std::vector<RepairTriangle> old_fan;
     std::vector<RepairTriangle> new_fan;
+    std::vector<FaceHandle> new_fan_faces;
     // Collapsing h keeps to(h) where it is; every other face around from(h) gets to(h) as its
     // corner and must stay non-degenerate, keep its side, and not become turned (one turned already
     // may stay so: its own removal comes in its turn). With \p moved, the quadric bound gives way
-    // to the surface move, returned there: the caller bounds it.
-    const auto collapse_ok = [&](HalfedgeHandle h, double* moved)
+    // to the surface move, returned there: the caller bounds it. With \p onto_region, the faces
+    // are to join that region instead and must not lean off its plane, turned before or not.
+    const auto collapse_ok = [&](HalfedgeHandle h, double* moved, int onto_region)
     {
         const VertexHandle from = mesh.from_vertex_handle(h);
         const EdgeHandle e = mesh.edge_handle(h);
@@ -145,6 +148,7 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
         bool ok = true;
         old_fan.clear();
         new_fan.clear();
+        new_fan_faces.clear();
         for_each_outgoing(
             mesh, from,
             [&](HalfedgeHandle g)
@@ -167,10 +171,12 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
                 const V3 after = cross(a - p, b - p);
                 const V3 before = cross(a - m, b - m);
                 ok = triangle_quality(p, a, b) >= kMinQuality && dot(after, before) > 0.0 &&
-                     (!turned(f, after) || turned(f, before));
+                     (onto_region >= 0 ? !face_turned(onto_region, f, after)
+                                       : !turned(f, after) || turned(f, before));
                 if (moved != nullptr)
                 {
                     new_fan.push_back({to_vec(p), to_vec(a), to_vec(b)});
+                    new_fan_faces.push_back(f);
                 }
             });
         if (ok && moved != nullptr)
@@ -244,8 +250,8 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
         for (const HalfedgeHandle side : sides)
         {
             const HalfedgeHandle choice =
-                collapse_ok(side, nullptr) ? side
-                : collapse_ok(mesh.opposite_halfedge_handle(side), nullptr)
+                collapse_ok(side, nullptr, -1) ? side
+                : collapse_ok(mesh.opposite_halfedge_handle(side), nullptr, -1)
                     ? mesh.opposite_halfedge_handle(side)
                     : HalfedgeHandle();
             if (choice.is_valid())
@@ -262,6 +268,84 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
     // degrees off its plane is a fold too: on the tower's facets, whose planes stand up to 20
     // degrees off the round wall, such a face stands across the wall.
     const double move_bound = kFoldMoveRatio * mean_edge_m_;
+    // The last chance: a collapse that moves the surface further, but leaves every face it changes
+    // within the region tolerance of the plane of one of the regions around the fold, and regroups
+    // them there. A vertex left off a crease (a wall's corner, a gable's rake) makes such folds at
+    // low budgets; its neighbours still lie on the planes, and its removal puts the surface back
+    // onto one, however far that is.
+    std::vector<int> nearby_regions;
+    std::vector<FaceHandle> regrouped;
+    const auto plane_distance = [&](int r)
+    {
+        const Plane& plane = structure_.regions[static_cast<std::size_t>(r)].plane;
+        double farthest = 0.0;
+        for (const RepairTriangle& t : new_fan)
+        {
+            for (const Vec3d* q : {&t.a, &t.b, &t.c})
+            {
+                farthest = std::max(farthest, std::abs(OpenMesh::dot(plane.normal, *q) + plane.d));
+            }
+        }
+        return farthest;
+    };
+    const auto regroup_fold = [&](FaceHandle f)
+    {
+        if (!use_structure_)
+        {
+            return false;
+        }
+        nearby_regions.clear();
+        for (auto v : mesh.fv_range(f))
+        {
+            for (auto g : mesh.vf_range(v))
+            {
+                const int r = mesh.property(regions, g);
+                if (r >= 0 && std::find(nearby_regions.begin(), nearby_regions.end(), r) ==
+                                  nearby_regions.end())
+                {
+                    nearby_regions.push_back(r);
+                }
+            }
+        }
+        std::sort(nearby_regions.begin(), nearby_regions.end());
+        HalfedgeHandle best;
+        int best_region = -1;
+        double best_distance = region_tolerance_m_;
+        const HalfedgeHandle h0 = mesh.halfedge_handle(f);
+        for (const HalfedgeHandle side :
+             {h0, mesh.next_halfedge_handle(h0), mesh.prev_halfedge_handle(h0)})
+        {
+            for (const HalfedgeHandle h : {side, mesh.opposite_halfedge_handle(side)})
+            {
+                for (const int r : nearby_regions)
+                {
+                    double moved = 0.0;
+                    if (!collapse_ok(h, &moved, r) || new_fan.empty())
+                    {
+                        continue;
+                    }
+                    const double distance = plane_distance(r);
+                    if (distance <= best_distance)
+                    {
+                        best_distance = distance;
+                        best = h;
+                        best_region = r;
+                        regrouped = new_fan_faces;
+                    }
+                }
+            }
+        }
+        if (!best.is_valid())
+        {
+            return false;
+        }
+        collapse(best);
+        for (const FaceHandle g : regrouped)
+        {
+            mesh.property(regions, g) = best_region;
+        }
+        return true;
+    };
     const auto remove_fold = [&](FaceHandle f)
     {
         const HalfedgeHandle h0 = mesh.halfedge_handle(f);
@@ -275,7 +359,7 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
             for (const HalfedgeHandle h : {side, mesh.opposite_halfedge_handle(side)})
             {
                 double moved = 0.0;
-                if (collapse_ok(h, &moved) && moved <= best_move)
+                if (collapse_ok(h, &moved, -1) && moved <= best_move)
                 {
                     best_move = moved;
                     best_collapse = h;
@@ -298,7 +382,7 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
         }
         if (!best_flip.is_valid())
         {
-            return false;
+            return regroup_fold(f);
         }
         const VertexHandle a = mesh.from_vertex_handle(best_flip);
         const FaceHandle g = mesh.face_handle(mesh.opposite_halfedge_handle(best_flip));

@@ -12,6 +12,8 @@
 //   noise and b9_mesh) and 2 in the half-way LODs of 2 cases, whose every removal would move the
 //   surface further, turn or flatten another face, or fail the link condition, or which lean less
 //   than the limit off their region's plane;
+// - FinalOutputsAtTheBenchmarkBudgets: the same count on simplify's output at the peer benchmark's
+//   resolution and budgets (2 and 4 x planes): none;
 // - DISABLED_FilterAndSegmentTurnNoFaceOver: the same for the intermediate meshes of filter and
 //   segment. Not guaranteed: the filter's fold guard keeps eq. (5) from turning a face over
 //   against the input's surface in one step, but faces where creases meet (dormers, the tower's
@@ -299,6 +301,44 @@ INSTANTIATE_TEST_SUITE_P(
                        ::testing::Values(0.0, 0.15, 0.3),
                        ::testing::Values(std::uint64_t{1}, std::uint64_t{7})),
     [](const auto& param_info) { return case_name(param_info.param); });
+
+// The peer benchmark's and the shape survey's resolution (0.4 m edges, the generator's default) at
+// its budgets, 2 and 4 x the true planes: the budget the paper's default targets, where faces are
+// metres wide. The 0.8 m edges above do not make the folds these do (docs/reliability.md).
+using BudgetCase = std::tuple<Shape, double, std::uint64_t, std::size_t>;
+
+std::string budget_case_name(const BudgetCase& c)
+{
+    return case_name({std::get<0>(c), std::get<1>(c), std::get<2>(c)}) + "_x" +
+           std::to_string(std::get<3>(c));
+}
+
+class FinalOutputsAtTheBenchmarkBudgets : public ::testing::TestWithParam<BudgetCase>
+{
+};
+
+TEST_P(FinalOutputsAtTheBenchmarkBudgets, TurnNoFaceOver)
+{
+    const auto& [shape, noise, seed, times] = GetParam();
+    const auto b = synth::make_building({.shape = shape, .noise_ratio = noise, .seed = seed});
+    SimplifyParams params;
+    params.collapse.target_vertices = std::max<std::size_t>(times * b.planes.size(), 8);
+    Mesh mesh = b.noisy;
+    auto simplified = simplify(mesh, params);
+    ASSERT_TRUE(simplified.ok()) << simplified.status.detail;
+    ASSERT_EQ(stage_problem(mesh), "");
+    EXPECT_EQ(flipped_against_nearest(mesh, b.clean, 0.5 * b.mean_edge_length_m), 0U)
+        << mesh.n_vertices() << " vertices, " << mesh.n_faces() << " faces";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    ShapesNoisesSeedsBudgets, FinalOutputsAtTheBenchmarkBudgets,
+    ::testing::Combine(::testing::Values(Shape::flat, Shape::gable, Shape::hip, Shape::l_shape,
+                                         Shape::dormers, Shape::tower, Shape::dome, Shape::block),
+                       ::testing::Values(0.1, 0.2, 0.3),
+                       ::testing::Values(std::uint64_t{1}, std::uint64_t{7}),
+                       ::testing::Values(std::size_t{2}, std::size_t{4})),
+    [](const auto& param_info) { return budget_case_name(param_info.param); });
 
 class StagesOnRealMeshes : public ::testing::TestWithParam<const char*>
 {
