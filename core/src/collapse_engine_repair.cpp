@@ -270,7 +270,7 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
     const double move_bound = kFoldMoveRatio * mean_edge_m_;
     // The last chance: a collapse that moves the surface further, but leaves every face it changes
     // within the region tolerance of the plane of one of the regions around the fold, and regroups
-    // them there. A vertex left off a crease (a wall's corner, a gable's rake) makes such folds at
+    // them there. A vertex left off a crease (a box's vertical corner) makes such folds at
     // low budgets; its neighbours still lie on the planes, and its removal puts the surface back
     // onto one, however far that is.
     std::vector<int> nearby_regions;
