@@ -239,8 +239,7 @@ bool CollapseEngine::quad_is_settled(HalfedgeHandle h, const EdgeQuad& quad) con
     const auto corners = quad.corners();
     return std::all_of(corners.begin(), corners.end(),
                        [&](VertexHandle v) {
-                           return std::abs(OpenMesh::dot(plane.normal, point(v)) + plane.d) <=
-                                  region_tolerance_m_;
+                           return std::abs(plane.signed_distance(point(v))) <= region_tolerance_m_;
                        });
 }
 

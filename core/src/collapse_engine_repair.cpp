@@ -123,9 +123,12 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
     // corner and must stay non-degenerate, keep its side, and not become turned (one turned already
     // may stay so: its own removal comes in its turn). With \p moved, the quadric bound gives way
     // to the surface move, returned there: the caller bounds it. With \p onto_region, the faces
-    // are to join that region instead and must not lean off its plane, turned before or not.
+    // are to join that region instead and must not lean off its plane, turned before or not; the
+    // quadric bound gives way to the caller's plane test on new_fan. Either way new_fan and
+    // new_fan_faces hold the changed faces.
     const auto collapse_ok = [&](HalfedgeHandle h, double* moved, int onto_region)
     {
+        const bool bounded_by_quadric = moved == nullptr && onto_region < 0;
         const VertexHandle from = mesh.from_vertex_handle(h);
         const EdgeHandle e = mesh.edge_handle(h);
         if (locked_[static_cast<std::size_t>(from.idx())] != 0 ||
@@ -137,7 +140,7 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
         // must not cut a corner off the building. (The kept vertex's quadric does not gain the
         // removed one's here: the repair removes few vertices, far apart.)
         const Quadric q = quadric(from) + quadric(mesh.to_vertex_handle(h));
-        if (moved == nullptr && q.error_m(mesh.point(mesh.to_vertex_handle(h))) > error_bound)
+        if (bounded_by_quadric && q.error_m(mesh.point(mesh.to_vertex_handle(h))) > error_bound)
         {
             return false;
         }
@@ -173,7 +176,7 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
                 ok = triangle_quality(p, a, b) >= kMinQuality && dot(after, before) > 0.0 &&
                      (onto_region >= 0 ? !face_turned(onto_region, f, after)
                                        : !turned(f, after) || turned(f, before));
-                if (moved != nullptr)
+                if (!bounded_by_quadric)
                 {
                     new_fan.push_back({to_vec(p), to_vec(a), to_vec(b)});
                     new_fan_faces.push_back(f);
@@ -283,7 +286,7 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
         {
             for (const Vec3d* q : {&t.a, &t.b, &t.c})
             {
-                farthest = std::max(farthest, std::abs(OpenMesh::dot(plane.normal, *q) + plane.d));
+                farthest = std::max(farthest, std::abs(plane.signed_distance(*q)));
             }
         }
         return farthest;
@@ -300,14 +303,15 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
             for (auto g : mesh.vf_range(v))
             {
                 const int r = mesh.property(regions, g);
-                if (r >= 0 && std::find(nearby_regions.begin(), nearby_regions.end(), r) ==
-                                  nearby_regions.end())
+                if (r >= 0)
                 {
                     nearby_regions.push_back(r);
                 }
             }
         }
         std::sort(nearby_regions.begin(), nearby_regions.end());
+        nearby_regions.erase(std::unique(nearby_regions.begin(), nearby_regions.end()),
+                             nearby_regions.end());
         HalfedgeHandle best;
         int best_region = -1;
         double best_distance = region_tolerance_m_;
@@ -319,8 +323,7 @@ std::size_t CollapseEngine::remove_turned_faces(Mesh& mesh,
             {
                 for (const int r : nearby_regions)
                 {
-                    double moved = 0.0;
-                    if (!collapse_ok(h, &moved, r) || new_fan.empty())
+                    if (!collapse_ok(h, nullptr, r) || new_fan.empty())
                     {
                         continue;
                     }
